@@ -1,0 +1,1 @@
+"""coarse_grain package."""

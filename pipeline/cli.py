@@ -1,0 +1,3 @@
+"""rollcomp command line (placeholder, filled in by the foundation work)."""
+def main(argv=None):
+    return 0
