@@ -1,3 +1,298 @@
-"""rollcomp command line (placeholder, filled in by the foundation work)."""
-def main(argv=None):
+"""The ``rollcomp`` command line (top floor: the only code besides the Snakefile that knows every stage).
+
+    rollcomp check SCENE            validate a scene and print it with every default filled in
+    rollcomp dem|cg|fem SCENE       run one stage; outputs in results/<scene name>/<stage>/
+    rollcomp figures SCENE          the thesis figures the outputs allow, in results/<scene name>/figures/
+    rollcomp run SCENE              every stage that exists, in order, then the figures
+    rollcomp verify [STAGE] [--json] [--quick]   physics checks (docs/verification.md)
+    rollcomp effects | schema       the effects registry / the scene reference as Markdown
+
+Exit codes: 0 success, 1 failure of a computation or a verification case, 2 bad input (scene, arguments, a stage
+that is not built yet).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import json
+import os
+import sys
+import time
+import traceback
+from pathlib import Path
+
+__all__ = ["main", "STAGES", "stage_available", "results_dir"]
+
+#: stage name -> (module with ``run``, what it computes)
+STAGES = {
+    "dem": ("dem.stage", "Numba DEM of the screw feeder: particles.h5, throughput.h5"),
+    "cg": ("coarse_grain.stage", "coarse graining at the inlet plane: inlet_fields.h5, profiles.h5"),
+    "fem": ("fem.stage", "FEniCSx DPC nip model: nip.h5, fields"),
+}
+#: verification modules per stage (each has run_cases(quick) -> list of case dicts)
+VERIFY = {
+    "dem": ("dem.verify", "dem.walls.verify"),
+    "cg": ("coarse_grain.verify",),
+    "fem": ("fem.verify_material", "fem.verify"),
+}
+
+
+class UsageError(Exception):
+    """Bad arguments or a stage that does not exist yet: exit code 2."""
+
+
+def _module_exists(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def stage_available(stage: str) -> bool:
+    return _module_exists(STAGES[stage][0])
+
+
+def results_dir(scene, root: str | os.PathLike = "results") -> Path:
+    return Path(root) / scene.name
+
+
+def _log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _load(path):
+    from .scene import load_scene
+
+    return load_scene(path)
+
+
+def _write_json(path: Path, obj) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_text(json.dumps(obj, indent=2, default=float) + "\n")
+    os.replace(tmp, path)
+
+
+# ------------------------------------------------------------------------------------------------ commands
+def cmd_check(args) -> int:
+    from .scene import resolved_yaml
+
+    scene = _load(args.scene)
+    sys.stdout.write(resolved_yaml(scene))
+    _log(f"{args.scene}: valid scene {scene.name!r} (fidelity {scene.fidelity})")
     return 0
+
+
+def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
+    if not stage_available(stage):
+        raise UsageError(f"stage {stage!r} is not built yet ({STAGES[stage][1]}); see the open issues")
+    mod = importlib.import_module(STAGES[stage][0])
+    out = root / stage
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    if stage == "dem":
+        metrics = mod.run(scene, out, **kw)
+    elif stage == "cg":
+        metrics = mod.run(scene, out, dem_dir=root / "dem", **kw)
+    else:
+        inlet = root / "cg" / "inlet_fields.h5"
+        metrics = mod.run(scene, out, inlet=inlet if scene.effects.fem.inlet == "cg" else None, **kw)
+    metrics = dict(metrics or {})
+    metrics.setdefault("wall_time_s", time.perf_counter() - t0)
+    _log(f"{stage}: done in {metrics['wall_time_s']:.1f} s -> {out}")
+    return metrics
+
+
+def cmd_stage(args) -> int:
+    scene = _load(args.scene)
+    kw = {}
+    if args.command == "dem" and getattr(args, "engine", None):
+        kw["engine"] = args.engine
+        if args.np:
+            kw["np"] = args.np
+        if args.dry_run:
+            kw["dry_run"] = True
+    _run_stage(args.command, scene, results_dir(scene, args.results), **kw)
+    return 0
+
+
+def cmd_figures(args) -> int:
+    scene = _load(args.scene)
+    if not _module_exists("pipeline.figures"):
+        raise UsageError("figures are not built yet")
+    from . import figures
+
+    made, missing = figures.make_all(scene, results_dir(scene, args.results))
+    for path in made:
+        print(path)
+    for name, why in missing:
+        _log(f"figure {name}: not made ({why})")
+    return 0
+
+
+def cmd_run(args) -> int:
+    scene = _load(args.scene)
+    root = results_dir(scene, args.results)
+    done, missing = [], []
+    for stage in STAGES:
+        if not stage_available(stage):
+            missing.append(stage)
+            continue
+        if stage == "cg" and not (root / "dem" / "particles.h5").exists():
+            missing.append("cg (no DEM output)")
+            continue
+        _run_stage(stage, scene, root)
+        done.append(stage)
+    if _module_exists("pipeline.figures"):
+        from . import figures
+
+        made, skipped = figures.make_all(scene, root)
+        done.append(f"figures ({len(made)} made)")
+    else:
+        missing.append("figures")
+    print(f"scene {scene.name}: outputs in {root}/")
+    print("  ran: " + (", ".join(done) or "nothing"))
+    if missing:
+        print("  not built yet: " + ", ".join(missing))
+    return 0
+
+
+def collect_cases(stage: str, quick: bool) -> tuple[list[dict], list[str]]:
+    """Run the verification cases of ``stage``; returns (cases, modules that are not built yet)."""
+    cases, absent = [], []
+    for modname in VERIFY[stage]:
+        if not _module_exists(modname):
+            absent.append(modname)
+            continue
+        mod = importlib.import_module(modname)
+        for case in mod.run_cases(quick=quick):
+            case = dict(case)
+            case.setdefault("stage", stage)
+            cases.append(case)
+    return cases, absent
+
+
+def cmd_verify(args) -> int:
+    stages = list(VERIFY) if args.stage == "all" else [args.stage]
+    cases, absent = [], []
+    for st in stages:
+        c, a = collect_cases(st, args.quick)
+        cases += c
+        absent += a
+    if not cases:
+        raise UsageError(f"no verification cases are built yet for {args.stage!r} (missing: {', '.join(absent)})")
+    for a in absent:
+        _log(f"verify: {a} not built yet, its cases are not run")
+    passed = all(bool(c["passed"]) for c in cases)
+    if args.json:
+        report = {"format": "rollcomp.verify", "version": 1, "stage": args.stage, "quick": bool(args.quick),
+                  "cases": cases, "passed": passed, "not_built": absent}
+        print(json.dumps(report, indent=2, default=_json_default))
+    else:
+        w = max(len(c["name"]) for c in cases)
+        for c in cases:
+            mark = "PASS" if c["passed"] else "FAIL"
+            print(f"{mark}  {c['name']:<{w}}  {c['quantity']}: measured {c['measured']:.6g} {c['unit']}, "
+                  f"expected {c['expected']:.6g}, rel. error {c['rel_error']:.2e} (tol {c['tolerance']:.1e})")
+        print(f"{sum(bool(c['passed']) for c in cases)} passed, {sum(not c['passed'] for c in cases)} failed")
+    return 0 if passed else 1
+
+
+def _json_default(o):
+    try:
+        import numpy as np
+
+        if isinstance(o, np.generic):
+            return o.item()
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+    except ImportError:
+        pass
+    return str(o)
+
+
+def cmd_effects(args) -> int:
+    from .effects import effects_markdown
+
+    sys.stdout.write(effects_markdown())
+    return 0
+
+
+def cmd_schema(args) -> int:
+    from .scene import scene_markdown
+
+    sys.stdout.write(scene_markdown())
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------ parser
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="rollcomp", description="Roll-compaction simulation: screw-feeder DEM -> "
+                                "coarse graining -> FEniCSx Drucker-Prager Cap nip model.",
+                                epilog="Exit codes: 0 ok, 1 computation or verification failed, 2 bad input.")
+    p.add_argument("--results", default="results", help="root folder of the outputs (default: results)")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def scene_cmd(name, help_, func):
+        sp = sub.add_parser(name, help=help_, description=help_)
+        sp.add_argument("scene", help="scene file (YAML), e.g. scenes/b050h_quick.yaml")
+        sp.add_argument("--results", default=argparse.SUPPRESS, help="root folder of the outputs")
+        sp.set_defaults(func=func)
+        return sp
+
+    scene_cmd("check", "validate a scene file and print it with all defaults filled in", cmd_check)
+    dem = scene_cmd("dem", "run the DEM stage (" + STAGES["dem"][1] + ")", cmd_stage)
+    dem.add_argument("--engine", choices=["numba", "liggghts"], default=None,
+                     help="DEM engine (default: the scene's dem.engine)")
+    dem.add_argument("--np", type=int, default=None, help="MPI ranks for --engine liggghts")
+    dem.add_argument("--dry-run", action="store_true", help="with --engine liggghts: write the deck, print the "
+                                                             "command, do not run")
+    scene_cmd("cg", "run the coarse-graining stage (" + STAGES["cg"][1] + ")", cmd_stage)
+    scene_cmd("fem", "run the FEM stage (" + STAGES["fem"][1] + ")", cmd_stage)
+    scene_cmd("figures", "make the thesis figures that the existing outputs allow", cmd_figures)
+    scene_cmd("run", "run every stage that exists, in order, then the figures", cmd_run)
+
+    v = sub.add_parser("verify", help="run the physics verification cases", description="Run the physics "
+                       "verification cases of a stage (docs/verification.md). Exit 0 all pass, 1 any fails.")
+    v.add_argument("stage", nargs="?", default="all", choices=["dem", "cg", "fem", "all"])
+    v.add_argument("--json", action="store_true", help="print one JSON report on standard output")
+    v.add_argument("--quick", action="store_true", help="the fast CI subset")
+    v.set_defaults(func=cmd_verify)
+
+    e = sub.add_parser("effects", help="print the effects registry as Markdown")
+    e.set_defaults(func=cmd_effects)
+    s = sub.add_parser("schema", help="print the scene-file reference as Markdown")
+    s.set_defaults(func=cmd_schema)
+    return p
+
+
+def main(argv=None) -> int:
+    from .scene import SceneError
+
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: 2 on usage errors, 0 on --help
+        return int(exc.code or 0)
+    try:
+        return int(args.func(args) or 0)
+    except SceneError as exc:
+        _log(str(exc))
+        return 2
+    except UsageError as exc:
+        _log(f"rollcomp {args.command}: {exc}")
+        return 2
+    except ValueError as exc:  # input errors raised by the stages name key, value and what is allowed
+        _log(f"rollcomp {args.command}: error: {exc}")
+        return 2
+    except KeyboardInterrupt:
+        _log("interrupted")
+        return 130
+    except Exception:
+        traceback.print_exc()
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,10 @@
+"""`python -m coarse_grain SCENE`: the same entry point as `rollcomp cg SCENE`.
+
+A launcher only (top-floor code kept here for `python -m`); the stage itself imports nothing of the CLI.
+"""
+import sys
+
+from pipeline.cli import main
+
+if __name__ == "__main__":
+    sys.exit(main(["cg", *sys.argv[1:]]))

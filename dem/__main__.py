@@ -1,0 +1,10 @@
+"""`python -m dem SCENE`: the same entry point as `rollcomp dem SCENE`.
+
+A launcher only (top-floor code kept here for `python -m`); the stage itself imports nothing of the CLI.
+"""
+import sys
+
+from pipeline.cli import main
+
+if __name__ == "__main__":
+    sys.exit(main(["dem", *sys.argv[1:]]))

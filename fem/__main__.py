@@ -1,0 +1,10 @@
+"""`python -m fem SCENE`: the same entry point as `rollcomp fem SCENE`.
+
+A launcher only (top-floor code kept here for `python -m`); the stage itself imports nothing of the CLI.
+"""
+import sys
+
+from pipeline.cli import main
+
+if __name__ == "__main__":
+    sys.exit(main(["fem", *sys.argv[1:]]))

@@ -1,0 +1,555 @@
+"""Scene files: the pydantic schema, loading, validation and error reporting (ground floor).
+
+A scene is one YAML file in SI units that configures every stage. ``load_scene(path)`` parses it with
+``yaml.safe_load``, validates it against :class:`Scene` (unknown keys rejected, every field with unit and range)
+and runs the cross-field checks:
+
+- particles pass the blade–casing clearance: 2 r_max < R_C − R_B;
+- the CG grid satisfies thesis eq. 3.10: max(dx, dy) < Δ < w/2 − l/2 − r_max;
+- the DEM roll gap exceeds the largest particle diameter;
+- the FEM gap is smaller than the DEM gap is not required, but both must be below the roll diameter.
+
+(The time step against the Rayleigh and Hertz times is checked by the DEM stage, which knows the contact law.)
+Errors are collected into one :class:`SceneError` whose message names, for each problem, the key path, the value
+given and what is allowed; the CLI prints it and exits with code 2.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
+
+from .effects import by_stage
+
+__all__ = ["Scene", "SceneError", "load_scene", "parse_scene", "scene_markdown", "resolved_yaml"]
+
+
+class SceneError(ValueError):
+    """A scene file is not valid; ``problems`` lists (key path, value, what is allowed)."""
+
+    def __init__(self, source: str, problems: list[tuple[str, Any, str]]):
+        self.source = source
+        self.problems = problems
+        lines = [f"{source}: {len(problems)} problem{'s' if len(problems) != 1 else ''} in the scene:"]
+        for key, value, allowed in problems:
+            shown = "(missing)" if value is _MISSING else repr(value)
+            lines.append(f"  - {key}: got {shown}; {allowed}")
+        super().__init__("\n".join(lines))
+
+
+_MISSING = object()
+
+
+def F(default=..., *, unit: str = "-", doc: str, **constraints):
+    """A documented field: ``unit`` and ``doc`` go into the schema (and docs/scenes.md)."""
+    return Field(default, description=doc, json_schema_extra={"unit": unit}, **constraints)
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_default=True, str_strip_whitespace=True)
+
+
+# --------------------------------------------------------------------------------------------- device geometry
+class Screw(_Model):
+    length: float = F(0.15, unit="m", doc="Screw length l_s from z = 0 to the tip at z1 (Table 3.1).", gt=0, le=2)
+    pitch: float = F(0.0195, unit="m", doc="Pitch l_P of the helicoidal flight (Table 3.1).", gt=0, le=0.5)
+    flight_thickness: float = F(0.005, unit="m", doc="Axial thickness t_sf of the blade (Table 3.1).", gt=0, le=0.1)
+    blade_radius: float = F(0.0175, unit="m", doc="Flight radius R_B = d_sf/2 (Table 3.1).", gt=0, le=0.5)
+    shaft_radius: float = F(0.0095, unit="m", doc="Shaft radius R_S = d_ss/2 (Table 3.1).", gt=0, le=0.5)
+    casing_radius: float = F(0.0195, unit="m",
+                             doc="Casing radius R_C. Table 3.1 gives d_c = 3.8 cm but the text (3.2.3, 3.3.1) "
+                                 "states R_C = 1.95 cm and a 0.2 cm blade-casing gap; 1.95 cm lets r_max pass.",
+                             gt=0, le=0.5)
+    omega_rpm: float = F(48.0, unit="rpm", doc="Operational screw speed ω_S (Table 3.2).", gt=0, le=600)
+    rotation: Literal["clockwise", "counterclockwise"] = F(
+        "clockwise", doc="Sense of rotation seen with the flow coming towards the viewer (fig. 3.7).")
+
+    @property
+    def omega(self) -> float:
+        """ω_S in rad/s."""
+        return self.omega_rpm * 2 * math.pi / 60
+
+    @property
+    def period(self) -> float:
+        """Screw period T_S = 2π/ω_S in s."""
+        return 2 * math.pi / self.omega
+
+
+class Chamber(_Model):
+    width: float = F(0.06, unit="m", doc="Side w of the square compaction-region section from z1 (3.3.1).", gt=0, le=1)
+    taper_length: float = F(0.015, unit="m",
+                            doc="Axial length over which the chamber side walls narrow from w to the roll "
+                                "width w_R (cheek plates) after z1; the thesis leaves the transition open "
+                                "(docs/geometry.md).", ge=0, le=1)
+
+
+class Rolls(_Model):
+    diameter: float = F(0.10, unit="m", doc="Roll diameter d_R (Table 3.1).", gt=0, le=2)
+    width: float = F(0.038, unit="m", doc="Roll width w_R; the cheek plates sit at x = ±w_R/2 (Table 3.1).",
+                     gt=0, le=1)
+    gap_dem: float = F(0.0036, unit="m", doc="Roll gap in the DEM, widened on purpose (Table 3.2, 3.2.3).",
+                       gt=0, le=0.1)
+    gap_fem: float = F(0.002, unit="m", doc="Minimum roll gap δ_min of the FEM and the experiment (3.2.1).",
+                       gt=0, le=0.1)
+    omega_rpm: float = F(6.0, unit="rpm", doc="Roll speed ω_R (Table 3.2); roll surface speed ω_R d_R/2.",
+                         ge=0, le=120)
+
+    @property
+    def omega(self) -> float:
+        return self.omega_rpm * 2 * math.pi / 60
+
+
+class Hopper(_Model):
+    length: float = F(0.04, unit="m", doc="Axial length (along z) of the hopper opening above the screw back; "
+                                           "not given in the thesis (chosen to keep the screw flooded).",
+                      gt=0, le=1)
+    width: float = F(0.04, unit="m", doc="Opening width along x.", gt=0, le=1)
+    height: float = F(0.05, unit="m", doc="Height of the hopper above the casing axis.", gt=0, le=1)
+    z_start: float = F(0.0, unit="m", doc="Axial position of the hopper's back wall.", ge=0, le=2)
+
+
+class Planes(_Model):
+    z0: float = F(0.12, unit="m", doc="Monitoring plane inside the screw barrel (Table 3.3).")
+    z1: float = F(0.15, unit="m", doc="Compaction-region inlet, the screw tip; the CG and FEM inlet plane.")
+    z2: float = F(0.165, unit="m", doc="Where the rolls meet the chamber walls (Table 3.3).")
+    z3: float = F(0.1875, unit="m", doc="Mid point between z2 and z4 (Table 3.3).")
+    z4: float = F(0.21, unit="m", doc="Roll gap: the plane of the roll axes (Table 3.3).")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        zs = [self.z0, self.z1, self.z2, self.z3, self.z4]
+        if any(b <= a for a, b in zip(zs, zs[1:])):
+            raise ValueError(f"planes must increase z0 < z1 < z2 < z3 < z4, got {zs}")
+        return self
+
+    def as_list(self) -> list[float]:
+        return [self.z0, self.z1, self.z2, self.z3, self.z4]
+
+
+class B050HDevice(_Model):
+    kind: Literal["b050h"] = F("b050h", doc="The Komarek B050H press: hopper, screw, chamber, rolls (fig. 3.2).")
+    screw: Screw = Field(default_factory=Screw)
+    chamber: Chamber = Field(default_factory=Chamber)
+    rolls: Rolls = Field(default_factory=Rolls)
+    hopper: Hopper = Field(default_factory=Hopper)
+    planes: Planes = Field(default_factory=Planes)
+
+
+class ConveyorDevice(_Model):
+    kind: Literal["conveyor"] = F("conveyor", doc="Chapter-2 periodic screw conveyor (no hopper, no rolls).")
+    screw: Screw = Field(default_factory=lambda: Screw(pitch=0.03, length=0.15, omega_rpm=48.0))
+    fill_level: float = F(0.5, unit="-", doc="Fill level ε = y/R_C of eq. 2.1 (particles above y = ε R_C are "
+                                             "removed after settling); −1 empty, 1 full.", ge=-1, le=1)
+    n_sections: int = F(5, doc="Axial sections one pitch apart for the mean volume throughput.", ge=1, le=100)
+
+
+Device = Annotated[Union[B050HDevice, ConveyorDevice], Field(discriminator="kind")]
+
+
+# --------------------------------------------------------------------------------------------- materials
+class ParticleMaterial(_Model):
+    density: float = F(1560.0, unit="kg/m^3", doc="Particle (true) density ρ_P (Table 3.2, MCC).", gt=0, le=30000)
+    radius: float = F(0.0009, unit="m", doc="Mean particle radius r_P (Table 3.2).", gt=0, le=0.05)
+    polydispersity: float = F(0.10, unit="-", doc="Radii uniform in r_P (1 ± polydispersity) (3.2.3).",
+                              ge=0, lt=1)
+    youngs_modulus: float = F(1.0e10, unit="Pa", doc="Young's modulus Y_P (Table 3.2).", ge=1e4, le=1e12)
+    poisson: float = F(0.30, unit="-", doc="Poisson ratio ν_P (Table 3.2).", ge=0, lt=0.5)
+
+    @property
+    def r_min(self) -> float:
+        return self.radius * (1 - self.polydispersity)
+
+    @property
+    def r_max(self) -> float:
+        return self.radius * (1 + self.polydispersity)
+
+
+class WallMaterial(_Model):
+    youngs_modulus: float = F(1.8e11, unit="Pa", doc="Young's modulus Y_C of the conveyor parts (steel).",
+                              ge=1e4, le=1e13)
+    poisson: float = F(0.30, unit="-", doc="Poisson ratio ν_C.", ge=0, lt=0.5)
+
+
+class PairLaw(_Model):
+    restitution: float = F(unit="-", doc="Normal coefficient of restitution e (LIGGGHTS requires 0.05 < e ≤ 1).",
+                           gt=0.05, le=1)
+    friction: float = F(unit="-", doc="Coulomb sliding friction coefficient μ.", ge=0, le=10)
+    rolling_friction: float = F(unit="-", doc="Rolling friction coefficient μ_r.", ge=0, le=10)
+
+
+class Cohesion(_Model):
+    """Parameters of the elasto-plastic adhesive law (effect ``cohesion: elastoplastic``), thesis eqs. 4.1–4.3."""
+    k_p: float = F(1.0e3, unit="N/m", doc="Plastic (loading) stiffness k_p (eq. 4.1).", gt=0)
+    k_e_max: float = F(5.0e3, unit="N/m", doc="Maximum elastic (unloading) stiffness k_e^max (eq. 4.3).", gt=0)
+    k_c: float = F(5.0e2, unit="N/m", doc="Cohesive (adhesion) stiffness k_c (eq. 4.1).", ge=0)
+    phi: float = F(0.05, unit="-", doc="Plasticity depth φ (eq. 4.2): δ*_max = φ r*.", gt=0, le=1)
+
+    @model_validator(mode="after")
+    def _stiff(self):
+        if self.k_e_max < self.k_p:
+            raise ValueError(f"k_e_max ({self.k_e_max}) must be >= k_p ({self.k_p})")
+        return self
+
+
+class Contacts(_Model):
+    particle_particle: PairLaw = Field(default_factory=lambda: PairLaw(restitution=0.83, friction=0.53,
+                                                                       rolling_friction=0.25))
+    particle_wall: PairLaw = Field(default_factory=lambda: PairLaw(restitution=0.80, friction=0.20,
+                                                                   rolling_friction=0.10))
+    cohesion: Cohesion = Field(default_factory=Cohesion)
+
+
+# --------------------------------------------------------------------------------------------- effects
+class DemEffects(_Model):
+    rolling_friction: Literal["cdt", "epsd2", "none"] = F("cdt", doc=by_stage("dem")["rolling_friction"].doc)
+    cohesion: Literal["none", "elastoplastic"] = F("none", doc=by_stage("dem")["cohesion"].doc)
+    walls: Literal["analytic", "mesh"] = F("analytic", doc=by_stage("dem")["walls"].doc)
+    periodic: bool = F(False, doc=by_stage("dem")["periodic"].doc)
+    insertion: bool = F(True, doc=by_stage("dem")["insertion"].doc)
+    rolls: bool = F(True, doc=by_stage("dem")["rolls"].doc)
+
+
+class FemEffects(_Model):
+    roll_friction: Literal["coulomb", "none"] = F("coulomb", doc=by_stage("fem")["roll_friction"].doc)
+    seal_friction: Literal["coulomb", "none"] = F("coulomb", doc=by_stage("fem")["seal_friction"].doc)
+    inlet: Literal["cg", "uniform"] = F("cg", doc=by_stage("fem")["inlet"].doc)
+
+
+class Effects(_Model):
+    dem: DemEffects = Field(default_factory=DemEffects)
+    fem: FemEffects = Field(default_factory=FemEffects)
+
+
+# --------------------------------------------------------------------------------------------- stages
+class Loading(_Model):
+    mode: Literal["pour", "prefill"] = F("pour", doc="`pour`: insert particles in the hopper at a rate (the "
+                                                     "thesis); `prefill`: place a loose lattice in the device "
+                                                     "geometrically, then settle (cheaper).")
+    insertion_rate: float = F(7500.0, unit="1/s", doc="Particles inserted per second in the hopper box.", gt=0,
+                              le=1e7)
+    screw_speed_fraction: float = F(0.25, unit="-", doc="Screw speed during loading as a fraction of ω_S.",
+                                    ge=0, le=1)
+    target_particles: int = F(80000, doc="Loading ends when this many particles are in the device (thesis "
+                                         "~8e4).", ge=1, le=50_000_000)
+    max_time: float = F(10.0, unit="s", doc="Upper bound of the loading phase.", gt=0, le=1e4)
+
+
+class SteadyState(_Model):
+    threshold: float = F(0.05, unit="-", doc="Steady when Σ(V̇(z;t)) (eq. 3.9) stays below this at every plane.",
+                         gt=0, le=1)
+    window_periods: float = F(2.0, unit="T_S", doc="Window (in screw periods) over which the criterion must hold.",
+                              gt=0, le=100)
+    max_transient_time: float = F(20.0, unit="s", doc="Time budget of the transient phase; if steady state is "
+                                                      "not reached the run says so and writes what it has.",
+                                  gt=0, le=1e4)
+
+
+class DemSettings(_Model):
+    dt: float = F(1.0e-6, unit="s", doc="Time step δt. The thesis' 5e-6 s exceeds the Rayleigh time of its "
+                                         "particles; the DEM stage refuses a dt above its guard.", gt=0, le=1e-2)
+    dt_override: bool = F(False, doc="Run with a dt above the guard anyway (not recommended).")
+    output_interval: float = F(0.01, unit="s", doc="Δt between recorded snapshots of the CG planes (Table 3.2).",
+                               gt=0, le=10)
+    full_snapshot_interval: float = F(0.25, unit="s", doc="Interval of full-system snapshots in particles.h5.",
+                                      gt=0, le=100)
+    gathering_periods: int = F(5, unit="T_S", doc="Screw periods of data gathering after steady state (3.3).",
+                               ge=1, le=1000)
+    skin: float = F(0.4, unit="r_P", doc="Verlet-list skin as a fraction of the mean radius.", gt=0, le=5)
+    threads: int = F(0, doc="Numba threads (0 = all available cores).", ge=0, le=1024)
+    max_overlap: float = F(0.05, unit="r", doc="Stop the run if any overlap exceeds this fraction of the "
+                                               "smaller radius.", gt=0, le=1)
+    checkpoint_interval: float = F(300.0, unit="s (wall)", doc="Wall-clock seconds between checkpoints.", gt=0)
+    engine: Literal["numba", "liggghts"] = F("numba", doc="DEM engine: the built-in Numba engine or LIGGGHTS.")
+    loading: Loading = Field(default_factory=Loading)
+    steady: SteadyState = Field(default_factory=SteadyState)
+
+
+class Grid(_Model):
+    size: float = F(0.05, unit="m", doc="Side l of the square CG region (3.3.1).", gt=0, le=1)
+    nx: int = F(39, doc="Nodes N_X along x; dx = l/(N_X + 1) (3.3.1).", ge=2, le=2000)
+    ny: int = F(25, doc="Nodes N_Y along y; dy = l/(N_Y + 1) (3.3.1).", ge=2, le=2000)
+    center_x: float = F(0.0, unit="m", doc="Grid centre x.")
+    center_y: float = F(0.0, unit="m", doc="Grid centre y.")
+
+    @property
+    def dx(self) -> float:
+        return self.size / (self.nx + 1)
+
+    @property
+    def dy(self) -> float:
+        return self.size / (self.ny + 1)
+
+
+class CgSettings(_Model):
+    plane_z: float | None = F(None, unit="m", doc="Plane of the inlet fields; default the device's z1.")
+    grid: Grid = Field(default_factory=Grid)
+    kernel: Literal["lucy", "gauss", "heaviside"] = F("lucy", doc="CG kernel: Lucy (eq. 3.7), Gaussian cut at "
+                                                                  "3σ and renormalised, Heaviside.")
+    mode: Literal["plane", "slab"] = F("plane", doc="Full 3-D kernel evaluated on the plane (the thesis), or a "
+                                                    "2-D kernel times a top-hat slab in z.")
+    width_factor: float = F(2.5, unit="r_P", doc="CG width Δ as a multiple of the mean radius (Δ = 2.5 r_P).",
+                            gt=0, le=50)
+    mask_threshold: float = F(0.05, unit="ρ_P", doc="Velocity is masked where the CG mass density is below this "
+                                                    "fraction of the particle density.", ge=0, lt=1)
+    n_periods: int = F(5, unit="T_S", doc="Screw periods N of the phase average (eq. 3.11).", ge=1, le=1000)
+    phase_bins: int | None = F(None, doc="Phase snapshots per period; default T_S/Δt − 1 (124 in the thesis) "
+                                         "or as the data allow.", ge=1, le=100000)
+
+
+class MeshSettings(_Model):
+    size: float = F(0.004, unit="m", doc="Characteristic element size of the nip mesh.", gt=0, le=0.1)
+    refinement: float = F(0.5, unit="-", doc="Element size near the gap as a fraction of `size`.", gt=0, le=1)
+
+
+class FemSettings(_Model):
+    mesh: MeshSettings = Field(default_factory=MeshSettings)
+    material: Literal["mcc_ph102"] = F("mcc_ph102", doc="DPC parameter table (fem/data, MCC Avicel PH-102).")
+    inlet_density: float = F(0.30, unit="-", doc="Relative density at the inlet (tapped MCC 0.47/1.56 g/cm^3).",
+                             gt=0, lt=1)
+    roll_friction: float = F(0.4, unit="-", doc="Coulomb μ between powder and rolls (3.2.4).", ge=0, le=2)
+    seal_friction: float = F(0.4, unit="-", doc="Coulomb μ between powder and cheek plates (3.2.4).", ge=0, le=2)
+    alpha: float = F(0.01, unit="-", doc="DPC transition-surface parameter α (eq. 3.5).", ge=0, le=0.2)
+    strain_rate_reg: float = F(1.0e-3, unit="1/s", doc="Regularising strain rate ε̇0 of the rigid-viscoplastic "
+                                                       "flow stress.", gt=0, le=10)
+    steps_per_period: int = F(24, doc="FEM time steps per screw period.", ge=1, le=10000)
+    n_periods: float = F(4.0, unit="T_S", doc="Simulated screw periods (transient + periodic state).", gt=0,
+                         le=1000)
+    trace_offset: float = F(0.005, unit="m", doc="Distance of the monitoring points A and B from the seals.", gt=0,
+                            le=0.5)
+    uniform_inlet_velocity: float | None = F(None, unit="m/s", doc="Inlet speed for `effects.fem.inlet: "
+                                                                   "uniform`; default the roll surface speed "
+                                                                   "times the gap-to-inlet density ratio.", gt=0)
+
+
+# --------------------------------------------------------------------------------------------- scene
+class Scene(_Model):
+    name: str = F(doc="Scene name; outputs go to results/<name>/.", pattern=r"^[A-Za-z0-9_.-]+$", max_length=80)
+    description: str = F("", doc="What the scene is for and how it departs from the thesis.")
+    fidelity: Literal["test", "quick", "standard", "paper"] = F("quick", doc="Fidelity preset label "
+                                                                           "(printed on figures).")
+    seed: int = F(12345, doc="Seed of every random choice; a run is reproducible from its scene.", ge=0)
+    device: Device = Field(default_factory=B050HDevice, description="Device geometry (discriminated by `kind`).")
+    particles: ParticleMaterial = Field(default_factory=ParticleMaterial)
+    walls: WallMaterial = Field(default_factory=WallMaterial)
+    contacts: Contacts = Field(default_factory=Contacts)
+    effects: Effects = Field(default_factory=Effects)
+    dem: DemSettings = Field(default_factory=DemSettings)
+    cg: CgSettings = Field(default_factory=CgSettings)
+    fem: FemSettings = Field(default_factory=FemSettings)
+    gravity: float = F(9.81, unit="m/s^2", doc="Gravity magnitude, along −y.", ge=0, le=100)
+
+    # --- cross-field checks -------------------------------------------------------------------------
+    def cross_field_problems(self) -> list[tuple[str, Any, str]]:
+        p: list[tuple[str, Any, str]] = []
+        s, r = self.device.screw, self.particles
+        d_max = 2 * r.r_max
+        clearance = s.casing_radius - s.blade_radius
+        if not s.shaft_radius < s.blade_radius < s.casing_radius:
+            p.append(("device.screw", [s.shaft_radius, s.blade_radius, s.casing_radius],
+                      "need shaft_radius < blade_radius < casing_radius"))
+        elif d_max >= clearance:
+            p.append(("particles.radius", r.radius,
+                      f"largest particle diameter 2 r_max = {d_max:.4g} m must pass the blade-casing clearance "
+                      f"R_C - R_B = {clearance:.4g} m (r_max = radius (1 + polydispersity))"))
+        if s.flight_thickness >= s.pitch:
+            p.append(("device.screw.flight_thickness", s.flight_thickness, f"must be < pitch ({s.pitch})"))
+        if isinstance(self.device, B050HDevice):
+            dev = self.device
+            if dev.rolls.gap_dem <= d_max:
+                p.append(("device.rolls.gap_dem", dev.rolls.gap_dem,
+                          f"the DEM gap must exceed the largest particle diameter {d_max:.4g} m"))
+            if 2 * s.casing_radius > dev.chamber.width:
+                p.append(("device.chamber.width", dev.chamber.width,
+                          f"the chamber must be at least the casing diameter {2 * s.casing_radius:.4g} m"))
+            if dev.rolls.width > dev.chamber.width:
+                p.append(("device.rolls.width", dev.rolls.width,
+                          f"the roll width must not exceed the chamber width {dev.chamber.width}"))
+            if abs(dev.planes.z1 - s.length) > 1e-9:
+                p.append(("device.planes.z1", dev.planes.z1,
+                          f"z1 is the screw tip: must equal device.screw.length = {s.length}"))
+            # eq. 3.10: max(dx, dy) < Δ < w/2 − l/2 − max(r_j)
+            g = self.cg.grid
+            delta = self.cg.width_factor * r.radius
+            upper = dev.chamber.width / 2 - g.size / 2 - r.r_max
+            if not max(g.dx, g.dy) < delta:
+                p.append(("cg.width_factor", self.cg.width_factor,
+                          f"eq. 3.10 left side violated: max(dx, dy) = {max(g.dx, g.dy):.4g} m must be < "
+                          f"Δ = width_factor·r_P = {delta:.4g} m (refine cg.grid.nx/ny or widen Δ)"))
+            if not delta < upper:
+                p.append(("cg.grid.size", g.size,
+                          f"eq. 3.10 right side violated: Δ = {delta:.4g} m must be < w/2 − l/2 − r_max = "
+                          f"{upper:.4g} m (shrink cg.grid.size or Δ)"))
+            if abs(g.center_x) + g.size / 2 > dev.chamber.width / 2 or abs(g.center_y) + g.size / 2 > \
+                    dev.chamber.width / 2:
+                p.append(("cg.grid", [g.center_x, g.center_y, g.size], "the CG square must lie in the chamber"))
+            if self.cg.plane_z is not None and not dev.planes.z0 <= self.cg.plane_z <= dev.planes.z4:
+                p.append(("cg.plane_z", self.cg.plane_z, f"must lie between z0 and z4 "
+                                                         f"({dev.planes.z0}..{dev.planes.z4})"))
+            if dev.rolls.gap_fem >= dev.rolls.diameter / 2:
+                p.append(("device.rolls.gap_fem", dev.rolls.gap_fem, "must be well below the roll radius"))
+            if dev.hopper.z_start + dev.hopper.length > s.length:
+                p.append(("device.hopper", [dev.hopper.z_start, dev.hopper.length],
+                          f"the hopper must end before the screw tip z1 = {s.length}"))
+        else:
+            if not self.effects.dem.periodic:
+                p.append(("effects.dem.periodic", False, "the conveyor device is periodic: set true"))
+            if self.effects.dem.rolls or self.effects.dem.insertion:
+                p.append(("effects.dem", {"rolls": self.effects.dem.rolls,
+                                          "insertion": self.effects.dem.insertion},
+                          "the conveyor has no rolls and no insertion: set both false"))
+        if self.effects.dem.periodic and isinstance(self.device, B050HDevice):
+            p.append(("effects.dem.periodic", True, "the B050H press is not periodic: set false"))
+        return p
+
+    # --- convenience ------------------------------------------------------------------------------
+    @property
+    def cg_plane_z(self) -> float:
+        if self.cg.plane_z is not None:
+            return self.cg.plane_z
+        return self.device.planes.z1 if isinstance(self.device, B050HDevice) else self.device.screw.length / 2
+
+    @property
+    def cg_width(self) -> float:
+        """CG width Δ in m."""
+        return self.cg.width_factor * self.particles.radius
+
+    _source_text: str = PrivateAttr("")
+
+    @property
+    def source_text(self) -> str:
+        """The scene file's text, as read (provenance of every output)."""
+        return self._source_text
+
+
+# --------------------------------------------------------------------------------------------- loading
+def _loc(loc: tuple) -> str:
+    out = []
+    for part in loc:
+        if isinstance(part, int):
+            out.append(f"[{part}]")
+        elif part in ("b050h", "conveyor"):  # discriminated-union tag in pydantic's location
+            continue
+        else:
+            out.append(("." if out else "") + str(part))
+    return "".join(out) or "(top level)"
+
+
+def _allowed(err: dict) -> str:
+    t, ctx = err["type"], err.get("ctx") or {}
+    if t == "extra_forbidden":
+        return "unknown key (not in the schema; see docs/scenes.md)"
+    if t == "missing":
+        return "required key is missing"
+    if t in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[t]
+        bound = next(iter(ctx.values()))
+        return f"must be {op} {bound}"
+    if t == "literal_error":
+        return f"allowed: {ctx.get('expected')}"
+    if t == "union_tag_invalid":
+        return f"allowed kinds: {ctx.get('expected_tags')}"
+    return err["msg"].replace("Value error, ", "")
+
+
+def _unit_of(loc: tuple) -> str:
+    """Unit declared for the field at ``loc`` (walking the nested models), or ''."""
+    model: Any = Scene
+    unit = ""
+    for part in loc:
+        if part in ("b050h", "conveyor"):
+            model = B050HDevice if part == "b050h" else ConveyorDevice
+            continue
+        fields = getattr(model, "model_fields", None)
+        if not fields or part not in fields:
+            return ""
+        fi = fields[part]
+        unit = (fi.json_schema_extra or {}).get("unit", "")
+        ann = fi.annotation
+        model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else (Scene if part == "device" else None)
+        if part == "device":
+            model = None  # resolved by the discriminator tag that follows in the location
+    return unit
+
+
+def parse_scene(data: Any, source: str = "<scene>", text: str = "") -> Scene:
+    """Validate an already-parsed mapping; raise :class:`SceneError` listing every problem."""
+    if not isinstance(data, dict):
+        raise SceneError(source, [("(top level)", type(data).__name__, "a scene file must be a YAML mapping")])
+    try:
+        scene = Scene.model_validate(data)
+    except ValidationError as exc:
+        problems = []
+        for err in exc.errors():
+            unit = _unit_of(err["loc"])
+            allowed = _allowed(err)
+            if unit and unit != "-" and err["type"] not in ("extra_forbidden", "missing"):
+                allowed += f" (unit: {unit})"
+            value = _MISSING if err["type"] == "missing" else err.get("input")
+            problems.append((_loc(err["loc"]), value, allowed))
+        raise SceneError(source, problems) from None
+    problems = scene.cross_field_problems()
+    if problems:
+        raise SceneError(source, problems)
+    scene._source_text = text
+    return scene
+
+
+def load_scene(path) -> Scene:
+    """Read a scene YAML file (``yaml.safe_load``) and validate it."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError(str(path), [("(file)", str(path), "file not found")]) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(str(path), [("(file)", str(path), f"cannot read: {exc}")]) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise SceneError(str(path), [("(yaml)", None, f"not valid YAML: {exc}")]) from None
+    return parse_scene(data, str(path), text)
+
+
+def resolved_yaml(scene: Scene) -> str:
+    """The scene with all defaults filled in, as YAML."""
+    return yaml.safe_dump(scene.model_dump(mode="json"), sort_keys=False, allow_unicode=True, width=100)
+
+
+def scene_markdown() -> str:
+    """Reference of every scene key (unit, default, allowed range, meaning) as Markdown (docs/scenes.md)."""
+    rows = ["| key | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
+
+    def walk(model, prefix):
+        for name, fi in model.model_fields.items():
+            key = f"{prefix}{name}"
+            ann = fi.annotation
+            sub = None
+            if isinstance(ann, type) and issubclass(ann, BaseModel):
+                sub = ann
+            if name == "device" and model is Scene:
+                rows.append(f"| `device` | | `b050h` | kind: `b050h` or `conveyor` | {fi.description} |")
+                walk(B050HDevice, "device.")
+                walk(ConveyorDevice, "device[conveyor].")
+                continue
+            if sub is not None:
+                walk(sub, key + ".")
+                continue
+            extra = fi.json_schema_extra or {}
+            bounds = []
+            for m in fi.metadata:
+                for attr, op in (("gt", ">"), ("ge", "≥"), ("lt", "<"), ("le", "≤")):
+                    v = getattr(m, attr, None)
+                    if v is not None:
+                        bounds.append(f"{op} {v}")
+            if getattr(ann, "__origin__", None) is Literal or str(ann).startswith("typing.Literal"):
+                bounds.append(" / ".join(f"`{a}`" for a in ann.__args__))
+            default = "required" if fi.is_required() else (
+                "(from factory)" if fi.default_factory is not None else f"`{fi.default}`")
+            rows.append(f"| `{key}` | {extra.get('unit', '')} | {default} | {', '.join(bounds)} | "
+                        f"{(fi.description or '').replace('|', '/')} |")
+
+    walk(Scene, "")
+    return "\n".join(rows) + "\n"

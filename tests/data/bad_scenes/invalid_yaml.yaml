@@ -1,0 +1,2 @@
+# expect: (yaml)
+name: [unclosed

@@ -1,0 +1,2 @@
+# expect: name
+description: a scene without its required name

@@ -1,0 +1,3 @@
+# expect: dem.dt
+name: bad_type
+dem: {dt: "small"}
