@@ -1,0 +1,97 @@
+"""Confined uniaxial (die) compaction of the DPC material: the density-pressure reference curve.
+
+Assumptions (those of the FEM flow formulation): rigid-plastic material (elastic strains neglected), associated flow
+on the DPC cap (thesis eq. 3.4), frictionless die wall, lateral strain rate zero. With the axial direction z and
+D = diag(0, 0, eps_z), eps_z < 0:
+
+    eps_v = eps_z,   e = eps_z diag(-1/3, -1/3, 2/3),   eps_q = (2/3)|eps_z|,   eps_q / (-eps_v) = 2/3,
+
+so the stress point is the point of the current cap whose normal has (dFc/dq) / (dFc/dp) = 2/3. Mass conservation
+gives rho = rho0 exp(-eps_z_total) (logarithmic axial strain), and since all volumetric strain is plastic the cap at
+that state is the table's cap at rho (Pb(ln(rho/rho0))): the strain-path integration collapses to a sequence of
+states, one per density. This module finds the point by bisection on the cap equation written in the form of
+eq. 3.4 (independently of the explicit angle formula of :mod:`fem.material.flow_stress`, which the self-consistency
+case compares with it). Stresses returned (compression positive, Pa):
+
+    axial stress  sigma_ax  = p + 2 q / 3,     lateral stress sigma_lat = p - q / 3.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from fem.material.dpc import ALPHA, _check_alpha, cap_surface_Fc
+from fem.material.tables import DPCTables, MaterialInputError, check_relative_density, load_tables
+
+__all__ = ["DieCurve", "die_compaction_curve", "density_at_axial_stress", "CONFINED_RATE_RATIO"]
+
+CONFINED_RATE_RATIO = 2.0 / 3.0
+"""eps_q / (-eps_v) for confined uniaxial compression."""
+
+
+class DieCurve(NamedTuple):
+    rho: np.ndarray  # relative density
+    axial_strain: np.ndarray  # logarithmic axial strain ln(rho0/rho) (< 0 in compaction), -
+    axial_stress: np.ndarray  # compressive axial stress p + 2q/3, Pa
+    lateral_stress: np.ndarray  # compressive lateral (die-wall) stress p - q/3, Pa
+    p: np.ndarray  # hydrostatic pressure, Pa
+    q: np.ndarray  # Mises stress, Pa
+
+
+def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: float = ALPHA,
+                         rate_ratio: float = CONFINED_RATE_RATIO) -> DieCurve:
+    """Stress state of confined uniaxial compaction at each relative density in ``rho_values`` (see module doc).
+
+    ``rate_ratio`` = eps_q / (-eps_v) of the path (2/3 for the die; 0 gives the hydrostatic path, p = Pb)."""
+    a = _check_alpha(alpha)
+    if not (np.isfinite(rate_ratio) and rate_ratio >= 0.0):
+        raise MaterialInputError(f"rate_ratio = {rate_ratio!r}: must be finite and >= 0")
+    tables = load_tables() if params is None else params
+    rho = check_relative_density(rho_values, "rho_values")
+    par = tables.parameters(rho)
+    c = 1.0 + a - a / np.cos(par.beta)
+    k = (par.R / c) ** 2  # (R/c)^2 of eq. 3.4
+
+    def q_cap(p):  # upper branch of Fc = 0 (eq. 3.4) for Pa <= p <= Pb
+        return np.sqrt(np.maximum((par.R * par.X) ** 2 - (p - par.Pa) ** 2, 0.0) / k)
+
+    # normality to Fc: (dFc/dq)/(dFc/dp) = k q / (p - Pa) = rate_ratio  <=>  g(p) = k q - rate_ratio (p - Pa) = 0,
+    # g > 0 at the cap top p = Pa, g < 0 at the cap foot p = Pb; g is decreasing: vectorised bisection.
+    lo, hi = np.array(par.Pa, float), np.array(par.Pb, float)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        pos = k * q_cap(mid) - rate_ratio * (mid - par.Pa) > 0.0
+        lo, hi = np.where(pos, mid, lo), np.where(pos, hi, mid)
+        if np.all(hi - lo <= 4e-16 * np.abs(hi)):
+            break
+    p = 0.5 * (lo + hi)
+    q = q_cap(p)
+    resid = cap_surface_Fc(p, q, par, a) / par.Pb
+    if not np.all(np.abs(resid) < 1e-12):
+        raise MaterialInputError("die reference: cap point not found to 1e-12 (check the tables)")
+    return DieCurve(rho, np.log(tables.rho0 / rho), p + 2.0 * q / 3.0, p - q / 3.0, p, q)
+
+
+def density_at_axial_stress(axial_stress, params: DPCTables | None = None, alpha: float = ALPHA,
+                            rho_range: tuple[float, float] = (0.30, 0.99)) -> np.ndarray:
+    """Inverse of the die curve: relative density reached at compressive axial stress ``axial_stress`` (Pa).
+
+    Bisection in rho over ``rho_range``; raises if the stress lies outside the curve there or the curve is not
+    increasing."""
+    s = np.asarray(axial_stress, float)
+    r0, r1 = float(rho_range[0]), float(rho_range[1])
+    grid = np.linspace(r0, r1, 400)
+    ends = die_compaction_curve(grid, params, alpha).axial_stress
+    if not np.all(np.diff(ends) > 0):
+        raise MaterialInputError(f"die curve is not increasing in rho over {rho_range}; no unique inverse")
+    if np.any(~np.isfinite(s) | (s < ends[0]) | (s > ends[-1])):
+        raise MaterialInputError(
+            f"axial_stress outside [{ends[0]:.4g}, {ends[-1]:.4g}] Pa, the die curve over rho in {rho_range}")
+    lo, hi = np.full(s.shape, r0), np.full(s.shape, r1)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        below = die_compaction_curve(mid, params, alpha).axial_stress < s
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return 0.5 * (lo + hi)

@@ -1,0 +1,122 @@
+"""DPC surfaces, the flow-stress map and the die reference: the verification cases plus properties of the theory."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fem.material import MaterialInputError, load_tables
+from fem.material.die import density_at_axial_stress, die_compaction_curve
+from fem.material.dpc import (CAP, SHEAR, TRANSITION, apex_pressure, cap_top_B, region, stress_invariants,
+                              surface_q, transition_tangent_point, yield_function)
+from fem.material.flow_stress import (flow_direction, flow_surface_axes, stress_from_rate, surface_point,
+                                      yield_stress)
+from fem.verify_material import run_cases
+
+T = load_tables()
+CASES = run_cases(quick=True)
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c["name"] for c in CASES])
+def test_verification_case(case):
+    assert set(case) == {"name", "quantity", "unit", "expected", "measured", "rel_error", "tolerance", "passed",
+                         "parameters"}
+    assert case["passed"], case
+
+
+def test_required_case_names_present():
+    names = {c["name"] for c in CASES}
+    assert {"dpc_hydrostatic_yield", "dpc_shear_yield", "dpc_cap_transition_continuity",
+            "flow_stress_surface_residual", "die_reference_self_consistency"} <= names
+
+
+def test_invariants_of_uniaxial_and_hydrostatic_stress():
+    s = np.diag([0.0, 0.0, -9.0e6])
+    p, q = stress_invariants(s)
+    assert p == pytest.approx(3.0e6) and q == pytest.approx(9.0e6)
+    p, q = stress_invariants(-2.0e6 * np.eye(3))
+    assert p == pytest.approx(2.0e6) and q == pytest.approx(0.0, abs=1e-9)
+
+
+def test_regions_and_composite_surface_shape():
+    par = T.parameters(0.7)
+    p_t, q_t = transition_tangent_point(par)
+    assert p_t < par.Pa
+    assert region(np.array([0.0, 0.5 * (p_t + par.Pa), par.Pa, par.Pb]), par).tolist() == [SHEAR, TRANSITION, CAP,
+                                                                                           CAP]
+    p = np.linspace(float(apex_pressure(par)), float(par.Pb), 5001)
+    q = surface_q(p, par)
+    np.testing.assert_allclose(yield_function(p, q, par) / par.X, 0.0, atol=1e-12)
+    assert q[0] == pytest.approx(0.0, abs=1e-6) and q[-1] == pytest.approx(0.0, abs=1e-3)
+    top = float(surface_q(par.Pa, par))
+    assert top == pytest.approx(float(cap_top_B(par)), rel=1e-12) and np.max(q) <= top  # maximum at (Pa, B)
+    # the composite surface is concave in p (convex yield region): second differences <= 0
+    assert np.max(np.diff(q, 2)) <= 1e-9 * float(par.X)
+    with pytest.raises(MaterialInputError, match="p ="):
+        surface_q(2.0 * par.Pb, par)
+
+
+def test_flow_map_homogeneous_regularised_and_safe_at_rest():
+    rng = np.random.default_rng(3)
+    D = rng.normal(size=(50, 3, 3)) * 1e-2
+    s1 = stress_from_rate(D, 0.6)
+    np.testing.assert_allclose(stress_from_rate(7.3 * D, 0.6), s1, rtol=1e-12, atol=1e-6)  # degree 0
+    eps0 = 2e-3
+    n = np.sqrt(np.einsum("kij,kij->k", 0.5 * (D + D.transpose(0, 2, 1)), 0.5 * (D + D.transpose(0, 2, 1))))
+    np.testing.assert_allclose(stress_from_rate(D, 0.6, eps0=eps0),
+                               s1 * (n / np.sqrt(n * n + eps0 * eps0))[:, None, None], rtol=1e-12, atol=1e-6)
+    assert np.all(stress_from_rate(np.zeros((3, 3)), 0.6, eps0=eps0) == 0.0)
+    with pytest.raises(MaterialInputError, match="eps0"):
+        stress_from_rate(np.zeros((3, 3)), 0.6)
+    with pytest.raises(MaterialInputError, match="eps0"):
+        stress_from_rate(D, 0.6, eps0=-1.0)
+    with pytest.raises(MaterialInputError, match="rho"):
+        stress_from_rate(D, 1.5)
+    # Perzyna-like term adds c_v B D
+    B = float(flow_surface_axes(T.parameters(0.6))[3])
+    np.testing.assert_allclose(stress_from_rate(D, 0.6, c_v=0.1) - s1,
+                               0.1 * B * 0.5 * (D + D.transpose(0, 2, 1)), rtol=1e-9, atol=1e-6)
+
+
+def test_flow_map_monotone_and_dissipative():
+    rng = np.random.default_rng(11)
+    D1, D2 = rng.normal(size=(2, 2000, 3, 3))
+    D1 = D1 + D1.transpose(0, 2, 1)
+    D2 = D2 + D2.transpose(0, 2, 1)
+    rho = 0.55
+    s1, s2 = yield_stress(D1, rho), yield_stress(D2, rho)
+    scale = float(T.parameters(rho).Pb)
+    mono = np.einsum("kij,kij->k", s1 - s2, D1 - D2) / scale
+    assert np.min(mono) >= -1e-12
+    assert np.min(np.einsum("kij,kij->k", s1, D1)) > 0.0  # positive plastic dissipation
+
+
+def test_surface_point_inverse_and_branch_geometry():
+    par = T.parameters(np.array([0.3, 0.5, 0.8, 0.95]))
+    for phi in np.linspace(0.0, math.pi, 181):
+        ev, eq = -math.cos(phi), math.sin(phi)
+        p, q = surface_point(ev, eq, par)
+        n_p, n_q = flow_direction(p, q, par)
+        np.testing.assert_allclose(n_p, -ev, atol=1e-12)
+        np.testing.assert_allclose(n_q, eq, atol=1e-12)
+    Pa, A_c, A_s, B = flow_surface_axes(par)
+    p, q = surface_point(0.0, 1.0, par)  # isochoric: cap top, shared with DPC eqs. 3.4/3.5
+    np.testing.assert_allclose(p, par.Pa, rtol=1e-14)
+    np.testing.assert_allclose(q, cap_top_B(par), rtol=1e-14)
+    p, q = surface_point(1.0, 0.0, par)  # pure dilation: the DPC apex
+    np.testing.assert_allclose(p, apex_pressure(par), rtol=1e-12, atol=1e-9 * float(np.max(par.Pa)))
+    p, q = surface_point(-1.0, 0.0, par)  # pure compaction: cap foot Pb
+    np.testing.assert_allclose(p, par.Pb, rtol=1e-14)
+
+
+def test_die_curve_increasing_and_hydrostatic_limit():
+    rho = np.linspace(0.3, 0.99, 300)
+    c = die_compaction_curve(rho)
+    assert np.all(np.diff(c.axial_stress) > 0) and np.all(c.lateral_stress < c.axial_stress)
+    np.testing.assert_allclose(c.axial_strain, -np.log(rho / 0.3))
+    h = die_compaction_curve(rho, rate_ratio=0.0)
+    np.testing.assert_allclose(h.p, T.Pb_of_rho(rho), rtol=1e-13)
+    r = density_at_axial_stress(c.axial_stress[[10, 150, 290]])
+    np.testing.assert_allclose(r, rho[[10, 150, 290]], rtol=1e-12)
+    with pytest.raises(MaterialInputError, match="axial_stress"):
+        density_at_axial_stress(1e12)
