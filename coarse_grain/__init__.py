@@ -1,1 +1,21 @@
-"""coarse_grain package."""
+"""Coarse graining of DEM particle data onto planes (thesis 3.2.5, 3.3, 3.4).
+
+Three independent choices, MercuryDPM style: *where* (``grid``: a planar node grid), *how* (``kernels``:
+Lucy, Gaussian, Heaviside; plane or slab mode) and *what* (``fields``: mass and momentum density,
+velocity, volume fraction, count). Then ``phase`` (averaging over screw periods, eq. 3.11),
+``diagnostics`` (throughput deviation, cylindrical profiles, plane time series) and ``keys`` (Keys
+bicubic transfer to FEM inlet nodes, eq. 3.14). ``stage.run`` is the pipeline entry.
+"""
+from .fields import SnapshotFields, coarse_grain, coarse_grain_arrays, velocity_from_densities
+from .grid import PlaneGrid, check_width, thesis_grid
+from .keys import InletInterpolator, interp1d, interp2d, keys_kernel
+from .kernels import KERNELS, normalisation, weight
+from .phase import PhaseAveraged, phase_average
+
+__all__ = [
+    "PlaneGrid", "thesis_grid", "check_width",
+    "KERNELS", "normalisation", "weight",
+    "SnapshotFields", "coarse_grain", "coarse_grain_arrays", "velocity_from_densities",
+    "PhaseAveraged", "phase_average",
+    "InletInterpolator", "interp1d", "interp2d", "keys_kernel",
+]
