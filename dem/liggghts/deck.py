@@ -91,6 +91,7 @@ class Deck:
     thermo_every: int = 1000
     _body: list = field(default_factory=list, init=False, repr=False)
     _meshes: list = field(default_factory=list, init=False, repr=False)
+    _moves: list = field(default_factory=list, init=False, repr=False)
     _files: dict = field(default_factory=dict, init=False, repr=False)
     _n_wall: int = field(default=0, init=False, repr=False)
     _n_templates: int = field(default=0, init=False, repr=False)
@@ -173,6 +174,8 @@ class Deck:
         ``fix wall/gran ... mesh n_meshes k meshes ...`` when the deck is written.
         """
         self._check_type(wall_type, "wall_type")
+        if self._walls_done:
+            raise DeckError(f"mesh {name!r}: add every mesh before the first run (LIGGGHTS needs one mesh wall fix)")
         if not name.isidentifier():
             raise DeckError(f"mesh name {name!r} must be an identifier")
         p = Path(stl_path)
@@ -191,12 +194,12 @@ class Deck:
             origin, axis, period = rotate
             if not (period > 0 and math.isfinite(period)) or np.linalg.norm(axis) == 0:
                 raise DeckError(f"rotate period = {period} s must be > 0 and axis {axis} non-zero")
-            self._body.append(
+            self._moves.append(
                 f"fix move_{name} all move/mesh mesh {name} rotate origin {' '.join(map(_fmt, origin))} "
                 f"axis {' '.join(map(_fmt, axis))} period {_fmt(period)}"
             )
         if linear is not None:
-            self._body.append(f"fix lin_{name} all move/mesh mesh {name} linear {' '.join(map(_fmt, linear))}")
+            self._moves.append(f"fix lin_{name} all move/mesh mesh {name} linear {' '.join(map(_fmt, linear))}")
 
     # ------------------------------------------------------------------ particles
     def add_particles(self, positions, radii, density, atom_type: int = 1, velocities=None, omegas=None):
@@ -279,7 +282,8 @@ class Deck:
             raise DeckError(f"dump every = {every}: must be > 0")
         self._body.append(f"shell mkdir {directory}")
         self._body.append(f"dump dmp all custom {int(every)} {directory}/dump.*.txt {' '.join(columns)}")
-        self._body.append("dump_modify dmp format float %.10g sort id")
+        fmt = " ".join("%d" if c in ("id", "type") else "%.12g" for c in columns)
+        self._body.append(f'dump_modify dmp format "{fmt}" sort id')
 
     def add_raw(self, command: str):
         """A raw LIGGGHTS command line (variables, fix print, ...), placed at this point of the deck."""
@@ -364,6 +368,7 @@ class Deck:
         if self._meshes and not self._walls_done:
             self._body.append(f"fix meshwalls all wall/gran {self.models()} mesh n_meshes {len(self._meshes)} "
                               f"meshes {' '.join(self._meshes)}")
+            self._body += self._moves  # LIGGGHTS 3.8: move/mesh only after the wall fix that uses the mesh
             self._walls_done = True
 
 

@@ -70,7 +70,8 @@ def liggghts_command(deck: str = "in.deck", np: int = 1, log: str = "log.liggght
         if os.geteuid() == 0 and extra:
             extra.append("--allow-run-as-root")
         cmd = [launcher, *extra, "-np", str(np), *cmd]
-    return cmd
+    stdbuf = shutil.which("stdbuf")  # line-buffer stdout: LIGGGHTS' ERROR line is lost at MPI_Abort otherwise
+    return ([stdbuf, "-oL", "-eL"] if stdbuf else []) + cmd
 
 
 def _is_openmpi(launcher: str) -> bool:
@@ -102,6 +103,6 @@ def run_liggghts(deck_dir, np: int = 1, deck: str = "in.deck", timeout: float | 
     text = log.read_text(errors="replace") if log.exists() else ""
     err = [ln for ln in (text + "\n" + proc.stdout + "\n" + proc.stderr).splitlines() if "ERROR" in ln]
     if proc.returncode != 0 or err:
-        detail = err[0] if err else (proc.stderr.strip().splitlines() or ["(no output)"])[-1]
+        detail = err[0] if err else "no ERROR line was printed (output lost at MPI_Abort?)"
         raise LiggghtsFailed(f"LIGGGHTS failed (exit {proc.returncode}) on {deck_dir / deck}: {detail}; log: {log}")
     return RunResult(deck_dir, log, wall, parse_loop_times(text), cmd)

@@ -1,0 +1,64 @@
+"""LIGGGHTS 3.8 itself against contact theory (Chung & Ooi tests 1-2, restitution, CDT rolling) and STL walls."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dem.liggghts import cases
+from dem.liggghts.deck import Deck
+from dem.liggghts.runner import run_liggghts
+from pipeline.contracts.liggghts_dump import iter_dumps
+
+from liggghts_helpers import needs_liggghts, write_square_stl
+
+pytestmark = [pytest.mark.liggghts, needs_liggghts]
+
+
+@pytest.mark.parametrize("name", sorted(cases.CHUNG_OOI))
+def test_chung_ooi_hertz(name, tmp_path):
+    for c in cases.hertz_impact_case(name, tmp_path, steps_per_contact=1000):
+        assert c["passed"], c
+
+
+@pytest.mark.parametrize("e", [0.2, 0.5, 0.83, 0.98])
+def test_restitution(e, tmp_path):
+    c = cases.restitution_case(e, tmp_path)
+    assert c["passed"], c
+
+
+def test_rolling_cdt(tmp_path):
+    c = cases.rolling_cdt_case(tmp_path)
+    assert c["passed"], c
+
+
+def _drop_on(tmp_path, use_mesh, rotate=None, mu=0.0, steps=3000, v=(0.0, 0.0, -0.5), x0=(0.0, 0.0)):
+    R = 1e-3
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    d = Deck(box_lo=(-0.02, -0.02, -0.002), box_hi=(0.02, 0.02, 0.01), youngs=(1e7, 1e7), poisson=(0.3, 0.3),
+             restitution=0.6, friction=mu, rolling="none", dt=2e-7, gravity=(0, 0, -9.81), skin=2e-4)
+    d.add_particles([[x0[0], x0[1], R + 1e-5]], [R], 2500.0, velocities=[v])
+    if use_mesh:
+        d.add_mesh("plate", write_square_stl(tmp_path / "p.stl", 0.015, 0.0, n=3), 2, rotate=rotate)
+    else:
+        d.add_plane("z", 0.0, 2)
+    d.add_dump(steps)
+    d.run(steps)
+    d.write(tmp_path)
+    run_liggghts(tmp_path)
+    return list(iter_dumps(tmp_path / "post" / "dump.*.txt"))[-1].columns
+
+
+def test_stl_plane_equals_primitive_plane(tmp_path):
+    a = _drop_on(tmp_path / "prim", False)
+    b = _drop_on(tmp_path / "mesh", True)
+    assert a["vz"][0] > 0.25  # rebounded (e = 0.6 of 0.5 m/s, minus gravity)
+    np.testing.assert_allclose(b["z"], a["z"], rtol=1e-9)
+    np.testing.assert_allclose(b["vz"], a["vz"], rtol=1e-7)
+
+
+def test_rotating_mesh_drags_particle_in_rotation_sense(tmp_path):
+    # plate turning about +z (right-hand rule) at 2 rad/s; a sphere resting at x = 5 mm is dragged towards +y
+    T = 2 * math.pi / 2.0
+    c = _drop_on(tmp_path, True, rotate=((0, 0, 0), (0, 0, 1), T), mu=0.5, steps=20000, v=(0, 0, 0), x0=(0.005, 0))
+    assert c["vy"][0] > 0 and abs(c["vx"][0]) < c["vy"][0]
