@@ -3,7 +3,8 @@
     rollcomp check SCENE            validate a scene and print it with every default filled in
     rollcomp dem|cg|fem SCENE       run one stage; outputs in results/<scene name>/<stage>/
     rollcomp figures SCENE          the thesis figures the outputs allow, in results/<scene name>/figures/
-    rollcomp run SCENE              every stage that exists, in order, then the figures
+    rollcomp report SCENE           results/<scene name>/report.md and .html from metrics and figures
+    rollcomp run SCENE              every stage that exists, in order, then the figures and the report
     rollcomp verify [STAGE] [--json] [--quick]   physics checks (docs/verification.md)
     rollcomp effects | schema       the effects registry / the scene reference as Markdown
 
@@ -123,11 +124,27 @@ def cmd_figures(args) -> int:
         raise UsageError("figures are not built yet")
     from . import figures
 
-    made, missing = figures.make_all(scene, results_dir(scene, args.results))
+    only = args.only.split(",") if args.only else None
+    if only:
+        unknown = [n for n in only if n not in figures.FIGURES]
+        if unknown:
+            raise UsageError(f"unknown figure(s) {', '.join(unknown)}; known: {', '.join(figures.FIGURES)}")
+    made, missing = figures.make_all(scene, results_dir(scene, args.results), only)
     for path in made:
         print(path)
     for name, why in missing:
         _log(f"figure {name}: not made ({why})")
+    if only and missing:
+        return 1
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .report import write_report
+
+    scene = _load(args.scene)
+    path = write_report(scene, results_dir(scene, args.results))
+    print(path)
     return 0
 
 
@@ -151,7 +168,10 @@ def cmd_run(args) -> int:
         done.append(f"figures ({len(made)} made)")
     else:
         missing.append("figures")
-    print(f"scene {scene.name}: outputs in {root}/")
+    from .report import write_report
+
+    report = write_report(scene, root)
+    print(f"scene {scene.name}: outputs in {root}/, report: {report}")
     print("  ran: " + (", ".join(done) or "nothing"))
     if missing:
         print("  not built yet: " + ", ".join(missing))
@@ -250,7 +270,9 @@ def build_parser() -> argparse.ArgumentParser:
                                                              "command, do not run")
     scene_cmd("cg", "run the coarse-graining stage (" + STAGES["cg"][1] + ")", cmd_stage)
     scene_cmd("fem", "run the FEM stage (" + STAGES["fem"][1] + ")", cmd_stage)
-    scene_cmd("figures", "make the thesis figures that the existing outputs allow", cmd_figures)
+    fg = scene_cmd("figures", "make the thesis figures that the existing outputs allow", cmd_figures)
+    fg.add_argument("--only", default=None, help="comma-separated figure names, e.g. fig3_6,fig3_15")
+    scene_cmd("report", "write results/<scene>/report.md and report.html", cmd_report)
     scene_cmd("run", "run every stage that exists, in order, then the figures", cmd_run)
 
     v = sub.add_parser("verify", help="run the physics verification cases", description="Run the physics "

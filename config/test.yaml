@@ -1,0 +1,2 @@
+# The configuration the test suite runs (the miniature press).
+scene: scenes/tiny.yaml

@@ -1,0 +1,104 @@
+"""Thesis figures reproduced by the pipeline: one file per figure, named after it (fig3_15.png for figure 3.15).
+
+``FIGURES`` is the registry: figure name -> (what it shows, the stage outputs it needs, the function that draws it).
+Each drawing function has the signature ``draw(scene, root: Path, out: Path) -> None`` where ``root`` is
+``results/<scene>/``; the stage-specific plotting lives in ``pipeline/figures/{dem,cg,fem}.py``.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["FIGURES", "Figure", "make_all", "make_one", "caption"]
+
+
+@dataclass(frozen=True)
+class Figure:
+    name: str
+    title: str
+    needs: tuple[str, ...]      # paths relative to results/<scene>/
+    func: str                   # "module:function"
+
+
+FIGURES: dict[str, Figure] = {f.name: f for f in (
+    Figure("fig3_3", "Vertical section of a steady-state snapshot coloured by v_z", ("dem/particles.h5",),
+           "pipeline.figures.dem:fig3_3"),
+    Figure("fig3_6", "Relative deviation Σ(V̇(z;t)) of the volume throughput against time (eq. 3.9)",
+           ("dem/throughput.h5",), "pipeline.figures.dem:fig3_6"),
+    Figure("fig3_7", "Outlet slice at z1 with the CG grid and one CG snapshot of v_z",
+           ("dem/particles.h5", "cg/inlet_fields.h5"), "pipeline.figures.cg:fig3_7"),
+    Figure("fig3_8", "Phase-averaged CG v_z at t* = 0, T_S/3, 2T_S/3 (eq. 3.11)", ("cg/inlet_fields.h5",),
+           "pipeline.figures.cg:fig3_8"),
+    Figure("fig3_9", "Time-averaged cylindrical velocity components against z (eq. 3.12)", ("cg/profiles.h5",),
+           "pipeline.figures.cg:fig3_9"),
+    Figure("fig3_10", "v_x(t) on the planes z0, z1, z2", ("cg/profiles.h5",), "pipeline.figures.cg:fig3_10"),
+    Figure("fig3_11", "CG field against the FEM inlet nodes (Keys transfer, eq. 3.14)",
+           ("cg/inlet_fields.h5", "fem/nip.h5"), "pipeline.figures.cg:fig3_11"),
+    Figure("fig3_13", "FEM inlet v_z at three phases", ("fem/nip.h5",), "pipeline.figures.fem:fig3_13"),
+    Figure("fig3_14", "Axial velocity, contact pressure and relative density at the outlet at two times",
+           ("fem/nip.h5",), "pipeline.figures.fem:fig3_14"),
+    Figure("fig3_15", "Ribbon maps of relative density and pressure over width and time, traces A and B",
+           ("fem/nip.h5",), "pipeline.figures.fem:fig3_15"),
+)}
+
+
+def caption(scene) -> str:
+    """The caption line every figure carries: scene and fidelity."""
+    return f"scene {scene.name} (fidelity: {scene.fidelity})"
+
+
+def _resolve(spec: str):
+    mod, _, fn = spec.partition(":")
+    try:
+        module = importlib.import_module(mod)
+    except ModuleNotFoundError as exc:
+        if exc.name == mod or mod.startswith(str(exc.name)):
+            return None
+        raise
+    return getattr(module, fn, None)
+
+
+def make_one(name: str, scene, root: Path) -> Path:
+    """Draw figure ``name`` into ``root/figures/<name>.png``; raise ``FileNotFoundError``/``LookupError``."""
+    if name not in FIGURES:
+        raise LookupError(f"unknown figure {name!r}; known: {', '.join(FIGURES)}")
+    fig = FIGURES[name]
+    missing = [n for n in fig.needs if not (root / n).exists()]
+    if missing:
+        raise FileNotFoundError(f"needs {', '.join(missing)}")
+    func = _resolve(fig.func)
+    if func is None:
+        raise LookupError(f"its drawing function {fig.func} is not built yet")
+    out = root / "figures" / f"{name}.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.stem}.tmp-{os.getpid()}.png")
+    try:
+        func(scene, root, tmp)
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return out
+
+
+def make_all(scene, root: Path, only: list[str] | None = None) -> tuple[list[Path], list[tuple[str, str]]]:
+    """Draw every figure whose inputs exist; returns (made paths, [(name, why not)]) and writes an index."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    root = Path(root)
+    made, skipped = [], []
+    for name in only or FIGURES:
+        try:
+            made.append(make_one(name, scene, root))
+        except (FileNotFoundError, LookupError) as exc:
+            skipped.append((name, str(exc)))
+    index = {"scene": scene.name, "fidelity": scene.fidelity,
+             "made": {p.stem: FIGURES[p.stem].title for p in made},
+             "not_made": {n: why for n, why in skipped}}
+    (root / "figures").mkdir(parents=True, exist_ok=True)
+    (root / "figures" / "index.json").write_text(json.dumps(index, indent=2) + "\n")
+    return made, skipped

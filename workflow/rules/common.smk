@@ -1,0 +1,34 @@
+# Shared definitions: the validated scene, its results folder, and the scene sections each stage depends on.
+import json
+import shlex
+import sys
+
+from pipeline.scene import SceneError, load_scene
+
+try:
+    SCENE = load_scene(config["scene"])
+except SceneError as exc:
+    sys.exit(str(exc))
+SCENE_FILE = shlex.quote(config["scene"])
+R = f"results/{SCENE.name}"
+ROLLCOMP = "rollcomp --results results"
+_DUMP = SCENE.model_dump(mode="json")
+
+
+def scene_values(*paths):
+    """The scene values at the given dotted key paths, as one canonical JSON string (a rule's params)."""
+    out = {}
+    for path in paths:
+        node = _DUMP
+        for part in path.split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+        out[path] = node
+    return json.dumps(out, sort_keys=True)
+
+
+# What each stage reads from the scene (upstream values reach a stage through its input files).
+DEM_VALUES = scene_values("seed", "gravity", "device", "particles", "walls", "contacts", "effects.dem", "dem",
+                          "cg.width_factor", "cg.plane_z")
+CG_VALUES = scene_values("cg", "device.screw.omega_rpm", "device.screw.rotation", "device.planes")
+FEM_VALUES = scene_values("fem", "effects.fem", "device.rolls", "device.planes.z1", "particles.density")
+FIG_VALUES = scene_values("name", "fidelity", "description")

@@ -1,0 +1,15 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: rollcomp workflow configuration (the scene itself is validated by pipeline/scene.py)
+type: object
+properties:
+  scene:
+    type: string
+    description: path of the scene YAML file
+    pattern: "\\.ya?ml$"
+  fem_ranks:
+    type: integer
+    minimum: 1
+    default: 1
+    description: MPI ranks of the FEM rule (mpiexec -n)
+required: [scene]
+additionalProperties: false
