@@ -215,6 +215,43 @@ def case_die_reference_self_consistency(rhos=None) -> dict:
                  rel_error=max(float(np.max(err)), float(np.max(err_lat))))
 
 
+_JOHANSON = {"D_roll": 0.10, "S": 0.002, "K": 4.0, "delta_deg": 50.0, "phi_w_deg": math.degrees(math.atan(0.4))}
+
+
+def case_johanson_nip_gradient() -> dict:
+    """Johanson nip-region profile (J2) differentiated numerically reproduces the gradient equation (J3)."""
+    from fem.johanson import nip_angle, nip_gradient, nip_pressure
+
+    P = _JOHANSON
+    D, S, K = P["D_roll"], P["S"], P["K"]
+    alpha = nip_angle(K, math.radians(P["delta_deg"]), math.radians(P["phi_w_deg"]), D, S)
+    th = np.linspace(0.05, 0.95, 19) * alpha
+    h = 1e-6
+    dsig = (nip_pressure(th + h, alpha, 1.0, K, D, S) - nip_pressure(th - h, alpha, 1.0, K, D, S)) / (2 * h)
+    measured = -dsig / (0.5 * D * np.cos(th)) / nip_pressure(th, alpha, 1.0, K, D, S)
+    expected = nip_gradient(th, K, D, S)
+    err = np.abs(measured / expected - 1.0)
+    k = int(np.argmax(err))
+    return _case("johanson_nip_gradient_identity", "nip_pressure_gradient_over_pressure", "1/m", expected[k],
+                 measured[k], 1e-7, dict(P, h_rad=h, theta_over_alpha=[0.05, 0.95, 19]), rel_error=float(err[k]))
+
+
+def case_johanson_incompressible_limit(K: float = 1e5) -> dict:
+    """K -> infinity: K alpha -> 4 (pi/2 - nu) tan(delta) / ((1 - S/D)(cot(A0 - mu) - cot(A0 + mu))), A0 = (nu+pi/2)/2
+    (small-angle expansion of the gradient balance (J1) = (J3))."""
+    from fem.johanson import johanson_nu, nip_angle
+
+    P = _JOHANSON
+    D, S = P["D_roll"], P["S"]
+    delta, phi_w = math.radians(P["delta_deg"]), math.radians(P["phi_w_deg"])
+    nu = johanson_nu(delta, phi_w)
+    mu, A0 = math.pi / 4 - delta / 2, (nu + math.pi / 2) / 2
+    expected = 4 * (math.pi / 2 - nu) * math.tan(delta) / ((1 - S / D) * (1 / math.tan(A0 - mu) - 1 / math.tan(A0 + mu)))
+    measured = K * nip_angle(K, delta, phi_w, D, S)
+    return _case("johanson_incompressible_limit", "K_times_nip_angle", "rad", expected, measured, 1e-3,
+                 dict(P, K=K))
+
+
 def run_cases(quick: bool = False) -> list[dict]:
     """All material cases; ``quick`` drops the extra densities (the whole set runs in well under a second)."""
     cases = [case_dpc_hydrostatic_yield(), case_dpc_shear_yield()]
@@ -226,4 +263,5 @@ def run_cases(quick: bool = False) -> list[dict]:
     cases += case_flow_stress_surface(1000 if quick else 20000)
     cases.append(case_flow_stress_continuity())
     cases.append(case_die_reference_self_consistency())
+    cases += [case_johanson_nip_gradient(), case_johanson_incompressible_limit()]
     return cases

@@ -41,10 +41,14 @@ class DieCurve(NamedTuple):
 
 
 def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: float = ALPHA,
-                         rate_ratio: float = CONFINED_RATE_RATIO) -> DieCurve:
+                         rate_ratio: float = CONFINED_RATE_RATIO, axial_rate: float | None = None,
+                         eps0: float = 0.0, c_v: float = 0.0) -> DieCurve:
     """Stress state of confined uniaxial compaction at each relative density in ``rho_values`` (see module doc).
 
-    ``rate_ratio`` = eps_q / (-eps_v) of the path (2/3 for the die; 0 gives the hydrostatic path, p = Pb)."""
+    ``rate_ratio`` = eps_q / (-eps_v) of the path (2/3 for the die; 0 gives the hydrostatic path, p = Pb).
+    Regularised model (to compare an FE column that uses eps0 > 0 or c_v > 0 of
+    :func:`fem.material.flow_stress.stress_from_rate`): give the axial strain rate ``axial_rate`` (< 0, 1/s); the
+    stresses become sigma |D| / sqrt(|D|^2 + eps0^2) + c_v B D with |D| = |axial_rate| (die path only)."""
     a = _check_alpha(alpha)
     if not (np.isfinite(rate_ratio) and rate_ratio >= 0.0):
         raise MaterialInputError(f"rate_ratio = {rate_ratio!r}: must be finite and >= 0")
@@ -71,7 +75,17 @@ def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: flo
     resid = cap_surface_Fc(p, q, par, a) / par.Pb
     if not np.all(np.abs(resid) < 1e-12):
         raise MaterialInputError("die reference: cap point not found to 1e-12 (check the tables)")
-    return DieCurve(rho, np.log(tables.rho0 / rho), p + 2.0 * q / 3.0, p - q / 3.0, p, q)
+    s_ax, s_lat = p + 2.0 * q / 3.0, p - q / 3.0
+    if axial_rate is not None:
+        rate, eps0, c_v = float(axial_rate), float(eps0), float(c_v)
+        if not (np.isfinite(rate) and rate < 0.0) or rate_ratio != CONFINED_RATE_RATIO:
+            raise MaterialInputError(f"axial_rate = {axial_rate!r}: must be finite and < 0 (compaction), die path only")
+        if not (np.isfinite(eps0) and eps0 >= 0.0 and np.isfinite(c_v) and c_v >= 0.0):
+            raise MaterialInputError(f"eps0 = {eps0!r}, c_v = {c_v!r}: both must be finite and >= 0")
+        f = abs(rate) / np.hypot(rate, eps0)
+        s_ax, s_lat = s_ax * f + c_v * c * par.X * abs(rate), s_lat * f
+        p, q = (s_ax + 2.0 * s_lat) / 3.0, s_ax - s_lat
+    return DieCurve(rho, np.log(tables.rho0 / rho), s_ax, s_lat, p, q)
 
 
 def density_at_axial_stress(axial_stress, params: DPCTables | None = None, alpha: float = ALPHA,

@@ -120,3 +120,15 @@ def test_die_curve_increasing_and_hydrostatic_limit():
     np.testing.assert_allclose(r, rho[[10, 150, 290]], rtol=1e-12)
     with pytest.raises(MaterialInputError, match="axial_stress"):
         density_at_axial_stress(1e12)
+
+
+def test_regularised_die_curve_matches_the_regularised_stress_map():
+    rho = np.linspace(0.3, 0.95, 40)
+    rate, eps0, c_v = -0.05, 0.01, 0.02
+    c = die_compaction_curve(rho, axial_rate=rate, eps0=eps0, c_v=c_v)
+    D = np.broadcast_to(np.diag([0.0, 0.0, rate]), (len(rho), 3, 3))
+    s = stress_from_rate(D, rho, eps0=eps0, c_v=c_v)
+    np.testing.assert_allclose(c.axial_stress, -s[:, 2, 2], rtol=1e-12)
+    np.testing.assert_allclose(c.lateral_stress, -s[:, 0, 0], rtol=1e-12)
+    with pytest.raises(MaterialInputError, match="axial_rate"):
+        die_compaction_curve(rho, axial_rate=0.1)
