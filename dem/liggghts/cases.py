@@ -24,7 +24,8 @@ from scipy import integrate
 from .deck import Deck
 from .runner import run_liggghts
 
-__all__ = ["hertz_theory", "hertz_impact_case", "restitution_case", "rolling_cdt_case", "CHUNG_OOI"]
+__all__ = ["hertz_theory", "hertz_impact_case", "restitution_case", "rolling_cdt_case", "run_reference_cases",
+           "CHUNG_OOI", "RESTITUTION_TARGETS"]
 
 RIGID_Y = 1e20  # Pa: "rigid" wall material (hard_particles yes)
 
@@ -193,3 +194,18 @@ def rolling_cdt_case(workdir, *, radius=0.9e-3, mu_r=0.1, v0=0.05, youngs=1e7, p
     params = {"radius": radius, "rolling_friction": mu_r, "friction": mu, "gravity": g, "v0": v0,
               "youngs_modulus": youngs, "poisson": poisson, "density": density, "dt": dt, "engine": "LIGGGHTS 3.8.0"}
     return _case("rolling_cdt_deceleration", "deceleration", "m/s^2", expected, -slope, tolerance, params)
+
+
+RESTITUTION_TARGETS = (0.2, 0.5, 0.83, 0.98)
+
+
+def run_reference_cases(workdir, quick: bool = False) -> list:
+    """Every LIGGGHTS reference case (verify-format dicts); quick uses 1000 steps per Hertz contact."""
+    workdir = Path(workdir)
+    out = []
+    for name in sorted(CHUNG_OOI):
+        out += hertz_impact_case(name, workdir / name, steps_per_contact=1000 if quick else 4000)
+    for e in RESTITUTION_TARGETS:
+        out.append(restitution_case(e, workdir / f"restitution_{e}"))
+    out.append(rolling_cdt_case(workdir / "rolling_cdt"))
+    return out
