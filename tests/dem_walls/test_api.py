@@ -1,0 +1,101 @@
+"""API-level checks of dem.walls: plane contact, motion (θ schedule, surface velocity), on/off, input errors."""
+import math
+
+import numpy as np
+import pytest
+
+from dem.walls import (WallInputError, WallSet, set_active, set_omega, set_velocity, wall_contacts, wall_distance,
+                       wall_is_active, wall_material, wall_max_approach_speed, wall_max_surface_speed)
+from dem.walls.motion import theta_omega
+
+
+def _out(n=4):
+    return np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n, np.int64)
+
+
+def test_plane_contact_overlap_normal():
+    ws = WallSet()
+    ws.add_plane((0.0, -0.01, 0.0), (0.0, 2.0, 0.0), material=3)
+    W = ws.compile()
+    ov, nn, vw, kk = _out()
+    n = wall_contacts(W, 0, 0.0, 0.3, -0.0095, 0.1, 0.001, ov, nn, vw, kk)
+    assert n == 1
+    assert ov[0] == pytest.approx(0.0005, rel=1e-12)
+    assert np.allclose(nn[0], [0, 1, 0])
+    assert np.allclose(vw[0], 0.0) and kk[0] == 0
+    assert wall_contacts(W, 0, 0.0, 0.3, -0.0089, 0.1, 0.001, ov, nn, vw, kk) == 0
+    assert wall_distance(W, 0, 0.0, 0.3, -0.0089, 0.1) == pytest.approx(0.0011, rel=1e-12)
+    assert wall_material(W, 0) == 3
+
+
+def test_rotating_plane_normal_and_surface_velocity():
+    # plane y = 0 turning about the z axis through the origin at ω: after θ = ω t its normal is R(θ) e_y
+    om = 2.0
+    ws = WallSet()
+    ws.add_plane((0.0, 0.0, 0.0), (0.0, 1.0, 0.0), rotation=((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), om))
+    W = ws.compile()
+    t = 0.3
+    th = om * t
+    n_exp = np.array([-math.sin(th), math.cos(th), 0.0])
+    p = 0.05 * np.array([math.cos(th), math.sin(th), 0.0]) + 0.0008 * n_exp
+    ov, nn, vw, kk = _out()
+    assert wall_contacts(W, 0, t, *p, 0.001, ov, nn, vw, kk) == 1
+    assert ov[0] == pytest.approx(0.0002, abs=1e-15)
+    assert np.allclose(nn[0], n_exp, atol=1e-14)
+    x = p - nn[0] * (0.001 - ov[0])
+    assert np.allclose(vw[0], np.cross([0, 0, om], x), atol=1e-14)
+    assert wall_max_surface_speed(W, 0, t) == math.inf
+    assert wall_max_approach_speed(W, 0, t) == math.inf
+
+
+def test_omega_schedule_and_set_omega_keep_theta_continuous():
+    ws = WallSet()
+    ws.add_cylinder((0, 0, 0), (0, 0, 1), 0.02, 0.0, 0.1, inner=False,
+                    rotation=((0, 0, 0), (0, 0, 1), ([0.0, 1.0], [1.0, 3.0])))
+    W = ws.compile()
+    assert theta_omega(W, 0, 0.5) == pytest.approx((0.5, 1.0))
+    assert theta_omega(W, 0, 2.0) == pytest.approx((1.0 + 3.0, 3.0))
+    set_omega(W, 0, -2.0, 1.5)
+    th, om = theta_omega(W, 0, 2.5)
+    assert om == -2.0 and th == pytest.approx(1.0 + 1.5 - 2.0)
+    # spinning about its own axis: the distance field does not move, the surface does
+    assert wall_max_approach_speed(W, 0, 2.5) == 0.0
+    assert wall_max_surface_speed(W, 0, 2.5) == pytest.approx(2.0 * 0.02, rel=0.1)
+
+
+def test_translation_and_set_velocity():
+    ws = WallSet()
+    ws.add_plane((0, 0, 0), (0, 0, 1), velocity=(0, 0, 0.1))
+    W = ws.compile()
+    assert wall_distance(W, 0, 2.0, 0, 0, 1.0) == pytest.approx(0.8)
+    set_velocity(W, 0, (0, 0, -0.1), 2.0)
+    assert wall_distance(W, 0, 3.0, 0, 0, 1.0) == pytest.approx(0.9)
+    ov, nn, vw, kk = _out()
+    assert wall_contacts(W, 0, 3.0, 0, 0, 0.1005, 0.001, ov, nn, vw, kk) == 1
+    assert np.allclose(vw[0], [0, 0, -0.1])
+
+
+def test_active_window():
+    ws = WallSet()
+    ws.add_plane((0, 0, 0), (0, 0, 1), active=(0.0, 1.0))
+    W = ws.compile()
+    ov, nn, vw, kk = _out()
+    assert wall_is_active(W, 0, 0.5) and not wall_is_active(W, 0, 1.0)
+    assert wall_contacts(W, 0, 0.5, 0, 0, 0.0005, 0.001, ov, nn, vw, kk) == 1
+    assert wall_contacts(W, 0, 1.5, 0, 0, 0.0005, 0.001, ov, nn, vw, kk) == 0
+    set_active(W, 0, 0.0, 2.0)
+    assert wall_contacts(W, 0, 1.5, 0, 0, 0.0005, 0.001, ov, nn, vw, kk) == 1
+
+
+@pytest.mark.parametrize("call, word", [
+    (lambda ws: ws.add_plane((0, 0, 0), (0, 0, 0)), "normal"),
+    (lambda ws: ws.add_cylinder((0, 0, 0), (0, 0, 1), -1.0, 0, 1), "radius"),
+    (lambda ws: ws.add_helicoid((0, 0, 0), (0, 0, 1), 0.02, 0.01, 0.009, 0.005, 0, 0.1), "r_outer"),
+    (lambda ws: ws.add_helicoid((0, 0, 0), (0, 0, 1), 0.02, 0.01, 0.02, 0.03, 0, 0.1), "thickness"),
+    (lambda ws: ws.add_plane((0, 0, 0), (0, 0, 1), material=-1), "material"),
+    (lambda ws: ws.add_plane((0, 0, 0), (0, 0, 1), active=(2, 1)), "active"),
+    (lambda ws: ws.add_mesh(np.zeros((3, 3)), np.array([[0, 1, 5]])), "faces"),
+])
+def test_bad_input_names_parameter(call, word):
+    with pytest.raises(WallInputError, match=word):
+        call(WallSet())
