@@ -49,6 +49,7 @@ __all__ = [
     "nip_gradient",
     "nip_angle",
     "nip_pressure",
+    "nip_density",
     "slip_pressure",
     "roll_force_torque",
     "johanson_rolling",
@@ -56,6 +57,7 @@ __all__ = [
     "delta_from_beta",
     "K_from_die_curve",
     "johanson_inputs_from_dpc",
+    "johanson_for_dpc",
 ]
 
 
@@ -136,6 +138,15 @@ def nip_pressure(theta, alpha: float, sigma_alpha: float, K: float, D_roll: floa
     th = np.asarray(theta, float)
     g = lambda t: (1.0 + s - np.cos(t)) * np.cos(t)  # noqa: E731
     return sigma_alpha * (g(alpha) / g(th)) ** K
+
+
+def nip_density(theta, alpha: float, rho_alpha: float, D_roll: float, S: float) -> np.ndarray:
+    """Relative density in the nip region from mass conservation without slip (the basis of J2), -:
+    rho(theta) = rho_alpha (1 + S/D - cos alpha) cos alpha / ((1 + S/D - cos theta) cos theta)."""
+    _, s = _geometry(D_roll, S)
+    th = np.asarray(theta, float)
+    g = lambda t: (1.0 + s - np.cos(t)) * np.cos(t)  # noqa: E731
+    return rho_alpha * g(alpha) / g(th)
 
 
 def slip_pressure(theta, theta_feed: float, sigma_feed: float, delta: float, phi_w: float, D_roll: float, S: float,
@@ -264,3 +275,52 @@ def johanson_inputs_from_dpc(rho_lo: float = 0.30, rho_hi: float = 0.80, mu_wall
     beta = float(np.mean(tables.friction_angle_beta(rho)))
     return {"K": K, "delta": float(delta_from_beta(beta)), "phi_w": wall_friction_angle(mu_wall), "beta_mean": beta,
             "rho_range": (rho_lo, rho_hi), "mu_wall": mu_wall}
+
+
+def johanson_for_dpc(D_roll: float, S: float, W: float, feed_pressure: float, rho_feed: float = 0.30,
+                     mu_wall: float = 0.4, params=None, K_method: str = "lsq", anchor: str = "die",
+                     n_iter: int = 60, tol: float = 1e-9):
+    """Johanson prediction for the DPC powder ("the same powder" as the FEM), self-consistent in density.
+
+    - rho_alpha (density at the nip angle): the die-curve density at the feed pressure, or rho_feed if the feed
+      pressure is below the die curve's first point (the powder arrives uncompacted).
+    - anchor "die": sigma_alpha = die-curve axial stress at rho_alpha (the powder starts to compact at the nip angle,
+      so it is at yield); anchor "feed": sigma_alpha = feed_pressure (classic use of the theory).
+    - K is fitted on the die curve over [rho_alpha, rho_gap]; rho_gap = rho_alpha g(alpha)/g(0) (:func:`nip_density`
+      at theta = 0) depends on K through the nip angle: damped fixed-point iteration. K_method "lsq": least-squares
+      log-log slope (:func:`K_from_die_curve`); "secant": ln(sigma(rho_gap)/sigma(rho_alpha)) / ln(rho_gap/rho_alpha),
+      which makes the power law pass through both ends of the die curve.
+    Returns (JohansonResult, info); info holds K, delta, phi_w, rho_alpha, rho_gap and ``sigma_die_gap``, the die-curve
+    axial stress at rho_gap (the peak pressure the DPC itself gives at Johanson's gap density). rho_gap is capped at
+    0.99 (``gap_density_clamped``): Johanson's no-slip density ratio then exceeds full density and the prediction is
+    outside the theory's range."""
+    from fem.material.die import density_at_axial_stress, die_compaction_curve
+    from fem.material.tables import load_tables
+
+    if K_method not in ("lsq", "secant"):
+        raise JohansonInputError(f"K_method = {K_method!r}: allowed 'lsq', 'secant'")
+    if anchor not in ("die", "feed"):
+        raise JohansonInputError(f"anchor = {anchor!r}: allowed 'die', 'feed'")
+    tables = load_tables() if params is None else params
+    rho_feed = _check("rho_feed", rho_feed, 0.0, 0.99)
+    feed_pressure = _check("feed_pressure", feed_pressure, 0.0, None)
+    die = lambda r: float(die_compaction_curve(r, tables).axial_stress)  # noqa: E731
+    rho_alpha = rho_feed if feed_pressure <= die(rho_feed) else float(
+        density_at_axial_stress(feed_pressure, tables, rho_range=(rho_feed, 0.99)))
+    sigma_alpha = die(rho_alpha) if anchor == "die" else feed_pressure
+    rho_hi = min(2.0 * rho_alpha, 0.99)
+    for _ in range(int(n_iter)):
+        inp = johanson_inputs_from_dpc(rho_alpha, rho_hi, mu_wall, tables)
+        if K_method == "secant":
+            inp["K"] = float(np.log(die(rho_hi) / die(rho_alpha)) / np.log(rho_hi / rho_alpha))
+        res = johanson_rolling(inp["K"], inp["delta"], inp["phi_w"], D_roll, S, W, sigma_alpha)
+        rho_gap = min(float(nip_density(0.0, res.nip_angle, rho_alpha, D_roll, S)), 0.99)
+        if abs(rho_gap - rho_hi) <= tol:
+            break
+        rho_hi = 0.5 * (rho_hi + rho_gap)
+    else:
+        raise JohansonInputError(f"johanson_for_dpc: K range did not converge in {n_iter} iterations "
+                                 f"(rho_gap {rho_gap:.6g} vs {rho_hi:.6g})")
+    info = dict(inp, K_method=K_method, anchor=anchor, rho_alpha=rho_alpha, rho_gap=rho_gap, sigma_alpha=sigma_alpha,
+                sigma_die_gap=die(rho_gap), gap_density_clamped=bool(rho_gap >= 0.99))
+    return res, info

@@ -122,3 +122,27 @@ def test_bad_inputs_name_the_parameter():
         johanson_rolling(K, DELTA, PHI_W, D, S, W, 1e5, feed_angle=0.01)
     with pytest.raises(JohansonInputError, match="no nip angle"):
         nip_angle(1e-3, DELTA, PHI_W, D, S)
+
+
+def test_nip_density_is_mass_conservation_without_slip():
+    from fem.johanson import nip_density
+
+    alpha, th = 0.3, np.linspace(0.0, 0.3, 7)
+    rho = nip_density(th, alpha, 0.3, D, S)
+    # mass flux per unit width through the roll-angle slab: rho * gap(theta) * cos(theta) = const
+    flux = rho * (S + D * (1 - np.cos(th))) * np.cos(th)
+    np.testing.assert_allclose(flux, flux[-1], rtol=1e-14)
+    # J2 is this density ratio to the power K
+    np.testing.assert_allclose(nip_pressure(th, alpha, 1.0, K, D, S), (rho / 0.3) ** K, rtol=1e-13)
+
+
+def test_johanson_for_dpc_is_self_consistent():
+    from fem.johanson import johanson_for_dpc, nip_density
+
+    res, info = johanson_for_dpc(D, S, W, 1.0e5, K_method="secant", anchor="die")
+    assert not info["gap_density_clamped"]
+    assert info["rho_alpha"] == 0.3  # feed pressure below the die curve's first point
+    assert float(nip_density(0.0, res.nip_angle, 0.3, D, S)) == pytest.approx(info["rho_gap"], abs=1e-8)
+    # the secant power law passes through the die curve at both ends: peak pressure = DPC die stress at rho_gap
+    assert res.peak_pressure == pytest.approx(info["sigma_die_gap"], rel=1e-6)
+    assert res.sigma_alpha == pytest.approx(float(die_compaction_curve(0.3).axial_stress), rel=1e-12)
