@@ -6,6 +6,7 @@
     rollcomp report SCENE           results/<scene name>/report.md and .html from metrics and figures
     rollcomp run SCENE              every stage that exists, in order, then the figures and the report
     rollcomp verify [STAGE] [--json] [--quick]   physics checks (docs/verification.md)
+    rollcomp study accuracy-cost SCENE   fidelity ladders: error against wall time (docs/accuracy-cost.md)
     rollcomp effects | schema       the effects registry / the scene reference as Markdown
 
 Exit codes: 0 success, 1 failure of a computation or a verification case, 2 bad input (scene, arguments, a stage
@@ -232,6 +233,31 @@ def _json_default(o):
     return str(o)
 
 
+def cmd_study(args) -> int:
+    from .study import run_study, write_markdown
+
+    scene = _load(args.scene)
+    stages = tuple(args.stages.split(","))
+    bad = [s for s in stages if s not in STAGES]
+    if bad:
+        raise UsageError(f"--stages: unknown stage(s) {', '.join(bad)}; allowed: {', '.join(STAGES)}")
+    for st in stages:
+        if not stage_available(st):
+            raise UsageError(f"stage {st!r} is not built yet; the study needs it")
+    root = results_dir(scene, args.results)
+    needed = {"cg": ["dem"], "fem": ["dem", "cg"]}
+    for st in stages:  # upstream outputs of the base scene, reused by the CG and FEM ladders
+        for up in needed.get(st, []):
+            if not (root / up / "metrics.json").exists():
+                _log(f"study: running the base scene's {up} stage first")
+                _run_stage(up, scene, root)
+    csv_path = run_study(scene, root, stages, quick=args.quick, log=_log)
+    print(csv_path)
+    if args.docs:
+        print(write_markdown(csv_path, Path(args.docs), scene))
+    return 0
+
+
 def cmd_effects(args) -> int:
     from .effects import effects_markdown
 
@@ -281,6 +307,16 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--json", action="store_true", help="print one JSON report on standard output")
     v.add_argument("--quick", action="store_true", help="the fast CI subset")
     v.set_defaults(func=cmd_verify)
+
+    st = sub.add_parser("study", help="fidelity studies (accuracy against cost)",
+                        description="Run the fidelity ladders of a scene and record error against wall time.")
+    st.add_argument("study", choices=["accuracy-cost"])
+    st.add_argument("scene", help="base scene file")
+    st.add_argument("--stages", default="dem,cg,fem", help="comma-separated stages whose ladders run")
+    st.add_argument("--quick", action="store_true", help="two rungs per ladder")
+    st.add_argument("--docs", default=None, help="also write the Markdown table to this path")
+    st.add_argument("--results", default=argparse.SUPPRESS, help="root folder of the outputs")
+    st.set_defaults(func=cmd_study)
 
     e = sub.add_parser("effects", help="print the effects registry as Markdown")
     e.set_defaults(func=cmd_effects)

@@ -1,0 +1,321 @@
+"""``rollcomp study accuracy-cost SCENE``: what accuracy costs in time (architecture principle 2).
+
+For each stage a *ladder* varies one fidelity knob over *rungs* (scene overrides); every rung is run, its wall time
+recorded, and the outputs that matter are compared with the finest rung (the reference):
+
+- DEM: time step, Young's modulus (softening with the time step scaled), particle radius, analytic vs triangulated
+  walls — outputs: steady throughput, inlet v_z field, oscillation amplitude of the mean v_x at z1;
+- CG (on one DEM run): Δ/r_P, grid spacing, number of periods N — output: the inlet v_z field;
+- FEM (on one CG field): mesh size, time steps per period, regularising strain rate, transition α — outputs: peak
+  roll pressure, ribbon density mean and A/B amplitude.
+
+Errors are relative: |q − q_ref| / |q_ref| for scalars; for fields the L2 norm of the difference over the grid
+divided by the L2 norm of the reference field (both where the reference is valid). Results go to
+``results/<scene>/study/accuracy_cost.csv`` with one log-log plot per stage; ``docs/accuracy-cost.md`` is written
+from the CSV by :func:`write_markdown`.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import yaml
+
+__all__ = ["Rung", "Ladder", "ladders", "run_study", "write_markdown", "apply_overrides", "field_error"]
+
+
+@dataclass
+class Rung:
+    label: str
+    overrides: dict[str, Any]
+    preset: str | None = None      # "quick" | "standard" | "paper" when this rung is a recommended preset's value
+
+
+@dataclass
+class Ladder:
+    stage: str                     # the stage whose knob varies ("dem", "cg", "fem")
+    knob: str                      # what varies (for the plots and the table)
+    rungs: list[Rung]              # finest first: rungs[0] is the reference
+    outputs: tuple[str, ...]
+    notes: str = ""
+
+
+def apply_overrides(data: dict, overrides: dict[str, Any]) -> dict:
+    """Return a deep copy of a scene mapping with dotted-key ``overrides`` set (``"dem.dt": 1e-5``)."""
+    out = copy.deepcopy(data)
+    for key, value in overrides.items():
+        node = out
+        parts = key.split(".")
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    return out
+
+
+def ladders(scene, quick: bool = False) -> list[Ladder]:
+    """The fidelity ladders of a scene, finest rung first. ``quick`` keeps two or three rungs per ladder."""
+    r = scene.particles.radius
+    dt0 = scene.dem.dt
+    Y0 = scene.particles.youngs_modulus
+    out = [
+        Ladder("dem", "time step dt", [Rung(f"dt={dt0 * f:.2g}", {"dem.dt": dt0 * f}, "quick" if f == 1 else None)
+                                       for f in ((0.25, 0.5, 1.0) if not quick else (0.5, 1.0))],
+               ("throughput", "inlet_vz", "vx_amplitude")),
+        Ladder("dem", "Young's modulus (dt scaled as Y^-1/2)",
+               [Rung(f"Y={Y:.0e}", {"particles.youngs_modulus": Y, "dem.dt": dt0 * math.sqrt(Y0 / Y)})
+                for Y in ((Y0 * 100, Y0 * 10, Y0) if not quick else (Y0 * 10, Y0))],
+               ("throughput", "inlet_vz", "vx_amplitude"),
+               "Softer particles allow a larger dt (t_contact ~ Y^-2/5, t_Rayleigh ~ Y^-1/2)."),
+        Ladder("dem", "particle radius", [Rung(f"r={r * f * 1e3:.2f}mm", {"particles.radius": r * f})
+                                          for f in ((0.8, 0.9, 1.0) if not quick else (0.9, 1.0))],
+               ("throughput", "inlet_vz", "vx_amplitude"),
+               "Larger particles than the scene's do not pass the blade-casing clearance."),
+        Ladder("dem", "wall representation", [Rung("analytic", {"effects.dem.walls": "analytic"}),
+                                              Rung("mesh", {"effects.dem.walls": "mesh"})],
+               ("throughput", "inlet_vz", "vx_amplitude")),
+        Ladder("cg", "CG width Δ/r_P", [Rung(f"Δ={f}r", {"cg.width_factor": f}, "paper" if f == 2.5 else None)
+                                        for f in ((2.0, 2.5, 3.0, 3.5) if not quick else (2.5, 3.5))],
+               ("inlet_vz",), "The reference is the smallest Δ that satisfies eq. 3.10 (the finest resolution)."),
+        Ladder("cg", "grid nodes", [Rung(f"{nx}x{ny}", {"cg.grid.nx": nx, "cg.grid.ny": ny})
+                                    for nx, ny in ((39, 25), (29, 19), (23, 15)) if not quick or nx != 29],
+               ("inlet_vz",)),
+        Ladder("cg", "periods N", [Rung(f"N={n}", {"cg.n_periods": n}) for n in
+                                   ((max(scene.cg.n_periods, 2), 2, 1) if not quick else (2, 1))
+                                   if n <= scene.dem.gathering_periods],
+               ("inlet_vz",), "Noise of the phase average falls as 1/sqrt(N)."),
+        Ladder("fem", "mesh size", [Rung(f"h={h * 1e3:.1f}mm", {"fem.mesh.size": h}) for h in
+                                    ((scene.fem.mesh.size / 2, scene.fem.mesh.size / 1.4, scene.fem.mesh.size)
+                                     if not quick else (scene.fem.mesh.size / 1.4, scene.fem.mesh.size))],
+               ("peak_pressure", "density_mean", "density_amplitude")),
+        Ladder("fem", "time steps per period", [Rung(f"{n}/T_S", {"fem.steps_per_period": n}) for n in
+                                                ((48, 24, 12) if not quick else (24, 12))],
+               ("peak_pressure", "density_mean", "density_amplitude")),
+        Ladder("fem", "regularising strain rate ε̇0", [Rung(f"eps0={e:.0e}", {"fem.strain_rate_reg": e}) for e in
+                                                      ((1e-4, 1e-3, 1e-2) if not quick else (1e-3, 1e-2))],
+               ("peak_pressure", "density_mean", "density_amplitude")),
+        Ladder("fem", "DPC transition α", [Rung(f"alpha={a}", {"fem.alpha": a}) for a in (0.01, 0.03, 0.05)],
+               ("peak_pressure", "density_mean", "density_amplitude")),
+    ]
+    return [lad for lad in out if len(lad.rungs) >= 2]
+
+
+# --------------------------------------------------------------------------------------------- outputs
+def field_error(field: np.ndarray, ref: np.ndarray, mask: np.ndarray | None = None) -> float:
+    """||f − f_ref||_2 / ||f_ref||_2 over the nodes where ``mask`` (default: all) is true."""
+    f, g = np.asarray(field, float), np.asarray(ref, float)
+    m = np.ones(g.shape, bool) if mask is None else np.asarray(mask, bool)
+    den = float(np.sqrt(np.sum(g[m] ** 2)))
+    return float(np.sqrt(np.sum((f[m] - g[m]) ** 2)) / den) if den > 0 else float("nan")
+
+
+def extract_outputs(root: Path) -> dict[str, Any]:
+    """The study outputs of one rung's results folder (whatever of them its files allow)."""
+    out: dict[str, Any] = {}
+    tp = root / "dem" / "throughput.h5"
+    if tp.exists():
+        from .contracts.throughput import read_throughput
+
+        d = read_throughput(tp)
+        sel = d["phase"] == 3 if "phase" in d and np.any(d["phase"] == 3) else slice(len(d["times"]) // 2, None)
+        rate = d["volume_rate"][sel]
+        out["throughput"] = float(np.mean(rate[:, : min(4, rate.shape[1])]))
+    fi = root / "cg" / "inlet_fields.h5"
+    if fi.exists():
+        from .contracts.inlet_fields import read_inlet_fields
+
+        f = read_inlet_fields(fi)
+        out["_inlet"] = f
+        vx = np.array([np.mean(f.velocity[k, ..., 0][f.mask[k]]) if f.mask[k].any() else 0.0
+                       for k in range(len(f.phase_times))])
+        out["vx_amplitude"] = float((vx.max() - vx.min()) / 2) if len(vx) else float("nan")
+    nip = root / "fem" / "nip.h5"
+    if nip.exists():
+        from .contracts.nip import read_nip
+
+        n = read_nip(nip)
+        last = n.times >= n.times[-1] - (n.times[-1] - n.times[0]) / 3 if len(n.times) > 1 else slice(None)
+        out["peak_pressure"] = float(max(n.pressure_upper[last].max(), n.pressure_lower[last].max()))
+        out["density_mean"] = float(n.density_gap[last].mean())
+        dA = n.density_A[last]
+        out["density_amplitude"] = float((dA.max() - dA.min()) / 2)
+    return out
+
+
+def _inlet_error(f, ref) -> float:
+    """L2 error of the phase-averaged v_z field against the reference, on the reference grid (Keys transfer)."""
+    vz_ref = ref.velocity[..., 2]
+    if f.velocity.shape == ref.velocity.shape and np.allclose(f.x, ref.x) and np.allclose(f.y, ref.y):
+        return field_error(f.velocity[..., 2], vz_ref, ref.mask & f.mask)
+    from coarse_grain.keys import interp2d  # the top floor may use a stage's transfer
+
+    X, Y = np.meshgrid(ref.x, ref.y)
+    pts = np.column_stack([X.ravel(), Y.ravel()])
+    vals = np.stack([interp2d(f.x, f.y, f.velocity[k, ..., 2], pts, outside="clamp").reshape(X.shape)
+                     for k in range(f.velocity.shape[0])])
+    if vals.shape != vz_ref.shape:  # different phase counts: compare the time means
+        return field_error(vals.mean(0), vz_ref.mean(0), ref.mask.all(0))
+    return field_error(vals, vz_ref, ref.mask)
+
+
+# --------------------------------------------------------------------------------------------- running
+def _rung_scene(base_data: dict, rung: Rung, name: str):
+    from .scene import parse_scene
+
+    data = apply_overrides(base_data, rung.overrides)
+    data["name"] = name
+    text = yaml.safe_dump(data, sort_keys=False)
+    return parse_scene(data, f"<study rung {name}>", text), text
+
+
+def run_study(scene, root: Path, stages=("dem", "cg", "fem"), quick: bool = False,
+              runner: Callable | None = None, log=print) -> Path:
+    """Run every ladder of ``stages``; write ``accuracy_cost.csv`` and the plots; return the CSV path.
+
+    ``runner(stage, scene, rung_root)`` runs one stage (default: the CLI's stage runner). CG and FEM ladders reuse
+    the upstream outputs of the base run (``root``), which must exist or are produced first.
+    """
+    from . import cli
+
+    runner = runner or (lambda st, sc, rr: cli._run_stage(st, sc, rr))
+    base_data = scene.model_dump(mode="json")
+    study = root / "study"
+    study.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for lad in ladders(scene, quick):
+        if lad.stage not in stages:
+            continue
+        ref_out = None
+        for i, rung in enumerate(lad.rungs):
+            name = f"{scene.name}__{lad.stage}__{_slug(lad.knob)}__{_slug(rung.label)}"
+            try:
+                rscene, text = _rung_scene(base_data, rung, name)
+            except ValueError as exc:
+                log(f"study: rung {rung.label} of {lad.knob!r} is not a valid scene, skipped: {exc}")
+                continue
+            rroot = study / name
+            rroot.mkdir(parents=True, exist_ok=True)
+            (rroot / "scene.yaml").write_text(text)
+            upstream = {"dem": [], "cg": ["dem"], "fem": ["dem", "cg"]}[lad.stage]
+            for up in upstream:                       # reuse the base run's upstream outputs
+                src, dst = root / up, rroot / up
+                if not dst.exists() and src.exists():
+                    os.symlink(src.resolve(), dst, target_is_directory=True)
+            t0 = time.perf_counter()
+            try:
+                chain = {"dem": ["dem", "cg"], "cg": ["cg"], "fem": ["fem"]}[lad.stage]
+                for st in chain:
+                    runner(st, rscene, rroot)
+            except Exception as exc:  # a failing rung is a result too (e.g. the guard refused the dt)
+                log(f"study: rung {rung.label} of {lad.knob!r} failed: {exc}")
+                rows.append(dict(stage=lad.stage, knob=lad.knob, rung=rung.label, preset=rung.preset or "",
+                                 wall_time_s=time.perf_counter() - t0, output="", value="", error="",
+                                 status=f"failed: {str(exc).splitlines()[0][:120]}"))
+                continue
+            wall = time.perf_counter() - t0
+            outs = extract_outputs(rroot)
+            if ref_out is None:
+                ref_out = outs
+            for q in lad.outputs:
+                if q == "inlet_vz":
+                    if "_inlet" not in outs or "_inlet" not in ref_out:
+                        continue
+                    err = 0.0 if outs is ref_out else _inlet_error(outs["_inlet"], ref_out["_inlet"])
+                    val = float(np.abs(outs["_inlet"].velocity[..., 2]).max())
+                else:
+                    if q not in outs or q not in ref_out:
+                        continue
+                    val = outs[q]
+                    err = abs(val - ref_out[q]) / abs(ref_out[q]) if ref_out[q] else float("nan")
+                rows.append(dict(stage=lad.stage, knob=lad.knob, rung=rung.label, preset=rung.preset or "",
+                                 wall_time_s=wall, output=q, value=val, error=err,
+                                 status="reference" if i == 0 else "ok"))
+            log(f"study: {lad.stage} {lad.knob} {rung.label}: {wall:.1f} s")
+    csv_path = study / "accuracy_cost.csv"
+    with open(csv_path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["stage", "knob", "rung", "preset", "wall_time_s", "output", "value",
+                                           "error", "status"])
+        w.writeheader()
+        w.writerows(rows)
+    plot_study(csv_path, study, scene)
+    return csv_path
+
+
+def _slug(s: str) -> str:
+    return "".join(c if c.isalnum() or c in ".-" else "_" for c in s).strip("_")[:40]
+
+
+def _read_csv(csv_path: Path) -> list[dict]:
+    with open(csv_path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def plot_study(csv_path: Path, outdir: Path, scene) -> list[Path]:
+    """One log-log plot per stage: error against wall time, one series per knob and output, presets marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in _read_csv(csv_path) if r["error"] not in ("", "nan")]
+    paths = []
+    for stage in ("dem", "cg", "fem"):
+        sr = [r for r in rows if r["stage"] == stage and r["status"] != "reference"]
+        if not sr:
+            continue
+        fig, ax = plt.subplots(figsize=(6.4, 4.4))
+        for key in sorted({(r["knob"], r["output"]) for r in sr}):
+            pts = [r for r in sr if (r["knob"], r["output"]) == key]
+            t = [float(r["wall_time_s"]) for r in pts]
+            e = [max(float(r["error"]), 1e-6) for r in pts]
+            ax.plot(t, e, "o-", label=f"{key[0]}: {key[1]}")
+            for r, ti, ei in zip(pts, t, e):
+                ax.annotate(r["rung"], (ti, ei), fontsize=6, xytext=(3, 3), textcoords="offset points")
+                if r["preset"]:
+                    ax.plot(ti, ei, "k*", ms=12, mfc="none")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time of the rung [s]")
+        ax.set_ylabel("relative error against the finest rung [-]")
+        ax.set_title(f"{stage}: accuracy against cost ({scene.name}, {scene.fidelity}); ☆ preset", fontsize=9)
+        ax.legend(fontsize=6)
+        ax.grid(True, which="both", alpha=0.3)
+        p = outdir / f"accuracy_cost_{stage}.png"
+        fig.tight_layout()
+        fig.savefig(p, dpi=120)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+def write_markdown(csv_path: Path, md_path: Path, scene, tolerance: float = 0.05) -> Path:
+    """Write the accuracy-cost table and the cheapest rung within ``tolerance`` per knob (the data's preset)."""
+    rows = _read_csv(csv_path)
+    lines = [f"# Accuracy against cost", "",
+             f"Generated by `rollcomp study accuracy-cost` on scene `{scene.name}` (fidelity {scene.fidelity}); "
+             f"errors are relative to the finest rung of each ladder (see `pipeline/study.py`).", "",
+             "| stage | knob | rung | wall time [s] | output | value | error | status |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        err = f"{float(r['error']):.2e}" if r["error"] not in ("", "nan") else ""
+        val = f"{float(r['value']):.4g}" if r["value"] not in ("",) else ""
+        lines.append(f"| {r['stage']} | {r['knob']} | {r['rung']} | {float(r['wall_time_s']):.1f} | "
+                     f"{r['output']} | {val} | {err} | {r['status']} |")
+    lines += ["", f"## Cheapest rung within {tolerance:.0%} of the reference, per knob and output", ""]
+    for key in sorted({(r["stage"], r["knob"], r["output"]) for r in rows if r["output"]}):
+        ok = [r for r in rows if (r["stage"], r["knob"], r["output"]) == key and r["error"] not in ("", "nan")
+              and float(r["error"]) <= tolerance]
+        if ok:
+            best = min(ok, key=lambda r: float(r["wall_time_s"]))
+            lines.append(f"- {key[0]} / {key[1]} / {key[2]}: **{best['rung']}** "
+                         f"({float(best['wall_time_s']):.1f} s, error {float(best['error']):.1e})")
+    md_path.parent.mkdir(parents=True, exist_ok=True)
+    md_path.write_text("\n".join(lines) + "\n")
+    return md_path

@@ -1,0 +1,60 @@
+"""The accuracy-cost machinery: overrides, field errors, and a ladder run with a synthetic stage runner."""
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.contracts.nip import NipData, write_nip
+from pipeline.scene import load_scene
+from pipeline.study import apply_overrides, field_error, ladders, run_study, write_markdown
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_apply_overrides_is_a_deep_copy():
+    d = {"dem": {"dt": 1.0, "loading": {"mode": "pour"}}}
+    e = apply_overrides(d, {"dem.dt": 2.0, "dem.loading.mode": "prefill", "cg.n_periods": 3})
+    assert d["dem"]["dt"] == 1.0 and e["dem"]["dt"] == 2.0 and e["dem"]["loading"]["mode"] == "prefill"
+    assert e["cg"]["n_periods"] == 3
+
+
+def test_field_error_definition():
+    ref = np.array([[3.0, 4.0], [0.0, 0.0]])
+    assert field_error(ref, ref) == 0
+    assert field_error(ref * 1.1, ref) == pytest.approx(0.1)
+    assert field_error(ref + np.array([[0, 0], [9, 9]]), ref, mask=np.array([[1, 1], [0, 0]], bool)) == 0
+
+
+def test_every_ladder_rung_is_a_valid_scene_or_reported():
+    scene = load_scene(ROOT / "scenes" / "b050h_quick.yaml")
+    for lad in ladders(scene):
+        assert len(lad.rungs) >= 2 and lad.stage in ("dem", "cg", "fem")
+
+
+def test_fem_ladder_with_synthetic_runner(tmp_path):
+    """A fake FEM whose peak pressure converges as h^2: the study's errors must follow the same law."""
+    scene = load_scene(ROOT / "scenes" / "tiny.yaml")
+    p_exact = 1.0e8
+
+    def runner(stage, sc, rroot):
+        h = sc.fem.mesh.size
+        nt, na, nx = 4, 3, 5
+        p = p_exact * (1 + (h / 0.01) ** 2)
+        d = NipData(x=np.linspace(-0.01, 0.01, nx), roll_angle=np.linspace(0, 0.1, na),
+                    times=np.linspace(0, 1, nt), pressure_upper=np.full((nt, na, nx), p),
+                    pressure_lower=np.full((nt, na, nx), p), density_gap=np.full((nt, nx), 0.7), x_A=-0.005,
+                    x_B=0.005, pressure_A=np.full(nt, p), pressure_B=np.full(nt, p),
+                    density_A=0.7 + 0.01 * np.sin(np.arange(nt)), density_B=np.full(nt, 0.7))
+        (rroot / "fem").mkdir(parents=True, exist_ok=True)
+        write_nip(rroot / "fem" / "nip.h5", d)
+
+    csv_path = run_study(scene, tmp_path, stages=("fem",), runner=runner, log=lambda m: None)
+    rows = [r for r in csv.DictReader(open(csv_path)) if r["knob"] == "mesh size" and r["output"] == "peak_pressure"]
+    h = [scene.fem.mesh.size / 2, scene.fem.mesh.size / 1.4, scene.fem.mesh.size]
+    p = [p_exact * (1 + (x / 0.01) ** 2) for x in h]
+    for r, pi in zip(rows, p):
+        assert float(r["error"]) == pytest.approx(abs(pi - p[0]) / p[0], rel=1e-9)
+    assert (tmp_path / "study" / "accuracy_cost_fem.png").exists()
+    md = write_markdown(csv_path, tmp_path / "ac.md", scene)
+    assert "mesh size" in md.read_text()
