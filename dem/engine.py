@@ -17,11 +17,10 @@ from typing import Callable, Sequence
 import numba
 import numpy as np
 
-from .contact import ContactModel, make_pair_kernel
-from .kernels import (MAX_WALL_CONTACTS, STATUS_NONFINITE, STATUS_OK, STATUS_OVERLAP, make_stepper)
+from .contact import ContactModel
+from .kernels import STATUS_NONFINITE, STATUS_OK, STATUS_OVERLAP, make_stepper
 from .materials import DemInputError, MaterialTable
 from .timestep import HERTZ_FRACTION, RAYLEIGH_FRACTION, check_dt, time_scales
-from .walls_binding import WallBinding
 
 __all__ = ["Particles", "Insertion", "Removal", "Periodic", "DemSetup", "Simulation", "SimulationError",
            "Callback"]
@@ -97,7 +96,7 @@ class DemSetup:
     particles: Particles | None = None
     contact: ContactModel = field(default_factory=ContactModel)
     gravity: Sequence[float] = (0.0, -9.81, 0.0)
-    walls: WallBinding | None = None
+    walls: object = None                    # dem.walls.WallSet or its compiled WallArrays
     periodic: Periodic | None = None
     insertion: list = field(default_factory=list)
     removal: list = field(default_factory=list)
@@ -136,15 +135,15 @@ class DemSetup:
                 raise DemInputError(f"insertion[{k}]: box lo = {ins.lo} must be below hi = {ins.hi}")
 
 
-_STEPPERS: dict = {}
-
-
-def _stepper(model, periodic, wapi):
-    key = (model, periodic, None if wapi is None else (wapi.contacts, wapi.distance, wapi.is_active,
-                                                         wapi.material))
-    if key not in _STEPPERS:
-        _STEPPERS[key] = make_stepper(make_pair_kernel(model), periodic, wapi)
-    return _STEPPERS[key]
+def _compile_walls(walls):
+    """WallArrays from a WallSet / WallArrays / None."""
+    if walls is None:
+        return None
+    if hasattr(walls, "compile"):
+        walls = walls.compile()
+    if not hasattr(walls, "kind"):
+        raise DemInputError(f"walls = {type(walls).__name__}: expected a dem.walls.WallSet or WallArrays")
+    return walls
 
 
 class Simulation:
@@ -165,10 +164,13 @@ class Simulation:
         self.periodic = setup.periodic is not None
         self.L = setup.periodic.length if self.periodic else 1.0
         self.z0 = setup.periodic.z0 if self.periodic else 0.0
-        self.walls = setup.walls
-        self.wdata = self.walls.data if self.walls else np.zeros(1)
-        self.nw = self.walls.n_walls if self.walls else 0
-        self.rebuild_fn, self.forces_fn, self.advance_fn = _stepper(self.model, self.periodic, self.walls)
+        self.walls = _compile_walls(setup.walls)
+        self.wdata = self.walls if self.walls is not None else np.zeros(1)
+        self.nw = len(self.walls.kind) if self.walls is not None else 0
+        self.wall_materials = [int(k) for k in self.walls.material] if self.walls is not None else []
+        self.kernels = make_stepper(self.model, self.periodic, self.walls is not None)
+        self.rebuild_fn, self.forces_fn, self.advance_fn = (self.kernels.rebuild, self.kernels.forces,
+                                                            self.kernels.advance)
         self.g = np.asarray(setup.gravity, float)
         self.nch = int(setup.threads)
         self.rng = np.random.default_rng(setup.seed)
@@ -237,7 +239,7 @@ class Simulation:
 
     def _check_pairs_known(self):
         used = self._used_materials()
-        wm = list(self.walls.materials) if self.walls else []
+        wm = self.wall_materials
         for a in used:
             for b in used + wm:
                 if not self.mats.pair_set[a, b]:
@@ -250,7 +252,7 @@ class Simulation:
         for ins in self.setup.insertion:
             radius.append(ins.r_mean * (1 - ins.r_spread))
             mat.append(ins.material)
-        wm = list(self.walls.materials) if self.walls else []
+        wm = self.wall_materials
         self.t_rayleigh, self.t_hertz = time_scales(radius, mat, self.mats, wm, self.setup.v_max)
         check_dt(self.setup.dt, self.t_rayleigh, self.t_hertz, self.setup.rayleigh_fraction,
                  self.setup.hertz_fraction, self.setup.dt_override)
@@ -288,6 +290,14 @@ class Simulation:
         g = self.g
         return self.forces_fn(self.t, self._S(), self.NB, self.WC, self.P, self.wdata, g[0], g[1], g[2],
                               self.setup.dt, self.L, self.fbuf, self.tbuf, self.ovbuf, self.ovidx)
+
+    def wall_speed(self, t0, t1) -> float:
+        """Bound (m/s) of how fast the walls' distance fields change over [t0, t1] (rebuild criterion)."""
+        if self.walls is None:
+            return 0.0
+        from dem.walls import wall_max_approach_speed  # noqa: PLC0415
+        return max((max(wall_max_approach_speed(self.walls, w, t0), wall_max_approach_speed(self.walls, w, t1))
+                    for w in range(self.nw)), default=0.0)
 
     # ---------------------------------------------------------------- public helpers
     @property
@@ -406,7 +416,7 @@ class Simulation:
                 w0 = time.perf_counter()
                 st = self.advance_fn(chunk, self.t, dt, self._S(), self.NB, self.WC, self.P, self.wdata, self.nw,
                                      g[0], g[1], g[2], self.skin, self.L, self.z0,
-                                     self.walls.speed_bound if self.walls else 0.0, self.t_build,
+                                     self.wall_speed(self.t, self.t + chunk * dt), self.t_build,
                                      self.setup.max_overlap, self.setup.check_every, self.fbuf, self.tbuf,
                                      self.ovbuf, self.ovidx, self.dmax, self.stats)
                 status, nd, bad, val, self.NB, self.WC, self.t_build = st

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["make_pair_builder", "id_index_map", "split_chunks"]
+__all__ = ["build_pairs", "id_index_map", "split_chunks"]
 
 
 @njit(cache=True)
@@ -49,140 +49,131 @@ def split_chunks(start, n_chunks):
     return c
 
 
-def make_pair_builder(periodic: bool):
-    """Return ``build(x, r, ids, skin, L, z0, old_start, old_j, old_hist, old_ids) -> (start, j, hist)``."""
-
-    if periodic:
-        @njit
-        def image(dz, L):
-            return dz - L * np.floor(dz / L + 0.5)
-    else:
-        @njit
-        def image(dz, L):
-            return dz
-
-    @njit
-    def scan(i, x, r, ids, skin, L, cell, nc, cstart, order, zoff, out, k, write):
-        ci = cell[i]
-        c0 = ci % nc[0]
-        c1 = (ci // nc[0]) % nc[1]
-        c2 = ci // (nc[0] * nc[1])
-        k0 = k
-        for o2 in zoff:
-            d2c = c2 + o2
-            if periodic:
-                d2c = d2c % nc[2]
-            elif d2c < 0 or d2c >= nc[2]:
-                continue
-            for o1 in range(-1, 2):
-                d1c = c1 + o1
-                if d1c < 0 or d1c >= nc[1]:
-                    continue
-                for o0 in range(-1, 2):
-                    d0c = c0 + o0
-                    if d0c < 0 or d0c >= nc[0]:
-                        continue
-                    cc = (d2c * nc[1] + d1c) * nc[0] + d0c
-                    for q in range(cstart[cc], cstart[cc + 1]):
-                        j = order[q]
-                        if ids[j] <= ids[i]:
-                            continue
-                        dx = x[i, 0] - x[j, 0]
-                        dy = x[i, 1] - x[j, 1]
-                        dz = image(x[i, 2] - x[j, 2], L)
-                        rc = r[i] + r[j] + skin
-                        if dx * dx + dy * dy + dz * dz < rc * rc:
-                            if write:
-                                out[k] = j
-                            k += 1
-        return k - k0
-
-    @njit(parallel=True)
-    def build(x, r, ids, skin, L, z0, old_start, old_j, old_hist, old_ids):
-        n = x.shape[0]
-        H = old_hist.shape[1]
-        if n == 0:
-            return np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros((0, H))
-        rmax = r.max()
-        cut = 2.0 * rmax + skin
-        lo = np.empty(3)
-        hi = np.empty(3)
-        for d in range(3):
-            lo[d] = x[:, d].min()
-            hi[d] = x[:, d].max()
-        nc = np.empty(3, np.int64)
-        cs = np.empty(3)
-        for d in range(3):
-            ext = hi[d] - lo[d]
-            nc[d] = max(1, int(ext / cut))
-            cs[d] = max(ext / nc[d], cut) * (1.0 + 1e-12)
+@njit(cache=True)
+def _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, out, k, write):
+    ci = cell[i]
+    c0 = ci % nc[0]
+    c1 = (ci // nc[0]) % nc[1]
+    c2 = ci // (nc[0] * nc[1])
+    k0 = k
+    for o2 in range(zlo, zhi + 1):
+        d2c = c2 + o2
         if periodic:
-            lo[2] = z0
-            nc[2] = max(1, int(L / cut))
-            cs[2] = L / nc[2]
-        # cap the grid at ~8 cells per particle (a stray particle far away must not blow the memory)
-        while nc[0] * nc[1] * nc[2] > 8 * n + 27:
-            for d in range(2):
-                if nc[d] > 1:
-                    nc[d] = (nc[d] + 1) // 2
-                    cs[d] = max((hi[d] - lo[d]) / nc[d], cut) * (1.0 + 1e-12)
-            if periodic and nc[0] == 1 and nc[1] == 1:
-                break
-            if not periodic and nc[0] == 1 and nc[1] == 1:
-                nc[2] = (nc[2] + 1) // 2
-                cs[2] = max((hi[2] - lo[2]) / nc[2], cut) * (1.0 + 1e-12)
-        ncell = nc[0] * nc[1] * nc[2]
-        cell = np.empty(n, np.int64)
-        for i in range(n):
-            c0 = min(nc[0] - 1, max(0, int((x[i, 0] - lo[0]) / cs[0])))
-            c1 = min(nc[1] - 1, max(0, int((x[i, 1] - lo[1]) / cs[1])))
-            zz = x[i, 2] - lo[2]
-            if periodic:
-                zz -= L * np.floor(zz / L)
-            c2 = min(nc[2] - 1, max(0, int(zz / cs[2])))
-            cell[i] = (c2 * nc[1] + c1) * nc[0] + c0
-        cstart = np.zeros(ncell + 1, np.int64)
-        for i in range(n):
-            cstart[cell[i] + 1] += 1
-        for c in range(ncell):
-            cstart[c + 1] += cstart[c]
-        fill = cstart[:-1].copy()
-        order = np.empty(n, np.int64)
-        for i in range(n):
-            order[fill[cell[i]]] = i
-            fill[cell[i]] += 1
-        # z offsets without duplicates for small periodic grids
-        if nc[2] >= 3 or not periodic:
-            zoff = np.array([-1, 0, 1])
-        elif nc[2] == 2:
-            zoff = np.array([0, 1])
-        else:
-            zoff = np.array([0])
-        count = np.zeros(n + 1, np.int64)
-        dummy = np.empty(0, np.int64)
-        for i in prange(n):
-            count[i + 1] = scan(i, x, r, ids, skin, L, cell, nc, cstart, order, zoff, dummy, 0, False)
-        for i in range(n):
-            count[i + 1] += count[i]
-        start = count
-        nbj = np.empty(count[n], np.int64)
-        for i in prange(n):
-            scan(i, x, r, ids, skin, L, cell, nc, cstart, order, zoff, nbj, start[i], True)
-        m = count[n]
-        hist = np.zeros((m, H))
-        if old_hist.shape[0] > 0 and H > 0:
-            omap = id_index_map(old_ids, max(old_ids.max(), ids.max()))
-            for i in prange(n):
-                oi = omap[ids[i]] if ids[i] < omap.shape[0] else -1
-                if oi < 0:
+            d2c = d2c % nc[2]
+        elif d2c < 0 or d2c >= nc[2]:
+            continue
+        for o1 in range(-1, 2):
+            d1c = c1 + o1
+            if d1c < 0 or d1c >= nc[1]:
+                continue
+            for o0 in range(-1, 2):
+                d0c = c0 + o0
+                if d0c < 0 or d0c >= nc[0]:
                     continue
-                for k in range(start[i], start[i + 1]):
-                    idj = ids[nbj[k]]
-                    for q in range(old_start[oi], old_start[oi + 1]):
-                        if old_ids[old_j[q]] == idj:
-                            for h in range(H):
-                                hist[k, h] = old_hist[q, h]
-                            break
-        return start, nbj, hist
+                cc = (d2c * nc[1] + d1c) * nc[0] + d0c
+                for q in range(cstart[cc], cstart[cc + 1]):
+                    j = order[q]
+                    if ids[j] <= ids[i]:
+                        continue
+                    dx = x[i, 0] - x[j, 0]
+                    dy = x[i, 1] - x[j, 1]
+                    dz = x[i, 2] - x[j, 2]
+                    if periodic:
+                        dz -= L * np.floor(dz / L + 0.5)
+                    rc = r[i] + r[j] + skin
+                    if dx * dx + dy * dy + dz * dz < rc * rc:
+                        if write:
+                            out[k] = j
+                        k += 1
+    return k - k0
 
-    return build
+
+@njit(parallel=True, cache=True)
+def build_pairs(x, r, ids, skin, periodic, L, z0, old_start, old_j, old_hist, old_ids):
+    """Half list (start, j, hist) with history transferred from the old list (see module docstring)."""
+    n = x.shape[0]
+    H = old_hist.shape[1]
+    if n == 0:
+        return np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros((0, H))
+    rmax = r.max()
+    cut = 2.0 * rmax + skin
+    lo = np.empty(3)
+    hi = np.empty(3)
+    for d in range(3):
+        lo[d] = x[:, d].min()
+        hi[d] = x[:, d].max()
+    nc = np.empty(3, np.int64)
+    cs = np.empty(3)
+    for d in range(3):
+        ext = hi[d] - lo[d]
+        nc[d] = max(1, int(ext / cut))
+        cs[d] = max(ext / nc[d], cut) * (1.0 + 1e-12)
+    if periodic:
+        lo[2] = z0
+        nc[2] = max(1, int(L / cut))
+        cs[2] = L / nc[2]
+    # cap the grid at ~8 cells per particle (a stray particle far away must not blow the memory)
+    while nc[0] * nc[1] * nc[2] > 8 * n + 27:
+        for d in range(2):
+            if nc[d] > 1:
+                nc[d] = (nc[d] + 1) // 2
+                cs[d] = max((hi[d] - lo[d]) / nc[d], cut) * (1.0 + 1e-12)
+        if periodic and nc[0] == 1 and nc[1] == 1:
+            break
+        if not periodic and nc[0] == 1 and nc[1] == 1:
+            nc[2] = (nc[2] + 1) // 2
+            cs[2] = max((hi[2] - lo[2]) / nc[2], cut) * (1.0 + 1e-12)
+    ncell = nc[0] * nc[1] * nc[2]
+    cell = np.empty(n, np.int64)
+    for i in range(n):
+        c0 = min(nc[0] - 1, max(0, int((x[i, 0] - lo[0]) / cs[0])))
+        c1 = min(nc[1] - 1, max(0, int((x[i, 1] - lo[1]) / cs[1])))
+        zz = x[i, 2] - lo[2]
+        if periodic:
+            zz -= L * np.floor(zz / L)
+        c2 = min(nc[2] - 1, max(0, int(zz / cs[2])))
+        cell[i] = (c2 * nc[1] + c1) * nc[0] + c0
+    cstart = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        cstart[cell[i] + 1] += 1
+    for c in range(ncell):
+        cstart[c + 1] += cstart[c]
+    fill = cstart[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    # z offsets without duplicates for small periodic grids
+    zlo = -1
+    zhi = 1
+    if periodic and nc[2] == 2:
+        zlo = 0
+    elif periodic and nc[2] == 1:
+        zlo = 0
+        zhi = 0
+    count = np.zeros(n + 1, np.int64)
+    dummy = np.empty(0, np.int64)
+    for i in prange(n):
+        count[i + 1] = _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, dummy, 0, False)
+    for i in range(n):
+        count[i + 1] += count[i]
+    start = count
+    nbj = np.empty(count[n], np.int64)
+    for i in prange(n):
+        _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, nbj, start[i], True)
+    m = count[n]
+    hist = np.zeros((m, H))
+    if old_hist.shape[0] > 0 and H > 0:
+        omap = id_index_map(old_ids, max(old_ids.max(), ids.max()))
+        for i in prange(n):
+            oi = omap[ids[i]] if ids[i] < omap.shape[0] else -1
+            if oi < 0:
+                continue
+            for k in range(start[i], start[i + 1]):
+                idj = ids[nbj[k]]
+                for q in range(old_start[oi], old_start[oi + 1]):
+                    if old_ids[old_j[q]] == idj:
+                        for h in range(H):
+                            hist[k, h] = old_hist[q, h]
+                        break
+    return start, nbj, hist

@@ -1,0 +1,339 @@
+"""Template body of the per-scene step kernels (see :func:`dem.kernels.make_stepper`; docs in dem/kernels.py).
+
+Not importable on its own: :mod:`dem.codegen` prepends a header defining the compile-time choices
+``pair`` (composed contact kernel), ``PERIODIC``, and the wall functions ``w_contacts``, ``w_distance``,
+``w_active``, ``w_material`` (dem.walls, or no-op stand-ins when the scene has no walls).
+"""
+import numpy as np
+from numba import njit, prange
+
+from dem.neighbour import build_pairs, split_chunks
+
+S = MAX_WALL_CONTACTS
+STATUS_OK = 0
+STATUS_OVERLAP = 1
+STATUS_NONFINITE = 2
+
+
+
+@njit(cache=True)
+def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_ids, H):
+    n = x.shape[0]
+    start = np.zeros(n + 1, np.int64)
+    for i in range(n):
+        c = 0
+        for ww in range(nw):
+            if w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2]) < r[i] + skin:
+                c += 1
+        start[i + 1] = start[i] + c
+    K = start[n]
+    cw = np.empty(K, np.int64)
+    key = np.full(K * S, -1, np.int64)
+    hist = np.zeros((K * S, H))
+    for i in range(n):
+        c = start[i]
+        for ww in range(nw):
+            if w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2]) < r[i] + skin:
+                cw[c] = ww
+                c += 1
+    if o_w.shape[0] > 0:
+        mx = max(o_ids.max(), ids.max())
+        omap = np.full(mx + 1, -1, np.int64)
+        for q in range(o_ids.shape[0]):
+            omap[o_ids[q]] = q
+        for i in range(n):
+            oi = omap[ids[i]]
+            if oi < 0:
+                continue
+            for c in range(start[i], start[i + 1]):
+                for oc in range(o_start[oi], o_start[oi + 1]):
+                    if o_w[oc] == cw[c]:
+                        for s in range(S):
+                            key[c * S + s] = o_key[oc * S + s]
+                            for h in range(H):
+                                hist[c * S + s, h] = o_hist[oc * S + s, h]
+                        break
+    return start, cw, key, hist
+
+@njit(cache=True)
+def wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, walls, Pn, Pt, Pr, dt,
+                  s_ov, s_n, s_vw, s_key, s_slot):
+    H = whist.shape[1]
+    worst = 0.0
+    for c in range(wc_start[i], wc_start[i + 1]):
+        ww = wc_w[c]
+        base = c * S
+        nc = 0
+        if w_active(walls, ww, t):
+            nc = w_contacts(walls, ww, t, x[i, 0], x[i, 1], x[i, 2], r[i], s_ov, s_n, s_vw, s_key)
+            nc = min(nc, S)
+        # match contacts to history slots by sub-key
+        for q in range(nc):
+            s_slot[q] = -1
+            for s in range(S):
+                if wkey[base + s] == s_key[q] and wkey[base + s] >= 0:
+                    s_slot[q] = s
+                    break
+        # free the slots no longer in contact
+        for s in range(S):
+            if wkey[base + s] < 0:
+                continue
+            keep = False
+            for q in range(nc):
+                if s_slot[q] == s:
+                    keep = True
+            if not keep:
+                wkey[base + s] = -1
+                for h in range(H):
+                    whist[base + s, h] = 0.0
+        # new contacts take free slots (zero history)
+        for q in range(nc):
+            if s_slot[q] < 0:
+                for s in range(S):
+                    if wkey[base + s] < 0:
+                        wkey[base + s] = s_key[q]
+                        s_slot[q] = s
+                        break
+        if nc == 0:
+            continue
+        b = w_material(walls, ww)
+        a = mat[i]
+        for q in range(nc):
+            d = s_ov[q]
+            if d <= 0.0:
+                continue
+            rat = d / r[i]
+            if rat > worst:
+                worst = rat
+            res = pair(Pn, Pt, Pr, a, b, d, r[i], m[i], r[i] - 0.5 * d, 0.0,
+                       s_n[q, 0], s_n[q, 1], s_n[q, 2],
+                       v[i, 0] - s_vw[q, 0], v[i, 1] - s_vw[q, 1], v[i, 2] - s_vw[q, 2],
+                       w[i, 0], w[i, 1], w[i, 2], 0.0, 0.0, 0.0, whist, base + s_slot[q], dt)
+            f[i, 0] += res[0]
+            f[i, 1] += res[1]
+            f[i, 2] += res[2]
+            tq[i, 0] += res[3]
+            tq[i, 1] += res[4]
+            tq[i, 2] += res[5]
+    return worst
+
+
+@njit(cache=True)
+def image(dz, L):
+    if PERIODIC:
+        return dz - L * np.floor(dz / L + 0.5)
+    return dz
+
+@njit(parallel=True, cache=True)
+def pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt, Pr, dt, L, ovbuf, ovidx):
+    nch = chunks.shape[0] - 1
+    H = hist.shape[1]
+    for c in prange(nch):
+        fb = fbuf[c]
+        tb = tbuf[c]
+        fb[:, :] = 0.0
+        tb[:, :] = 0.0
+        best = 0.0
+        bi = -1
+        for i in range(chunks[c], chunks[c + 1]):
+            xi0 = x[i, 0]
+            xi1 = x[i, 1]
+            xi2 = x[i, 2]
+            ri = r[i]
+            for k in range(start[i], start[i + 1]):
+                j = nbj[k]
+                dx = xi0 - x[j, 0]
+                dy = xi1 - x[j, 1]
+                dz = image(xi2 - x[j, 2], L)
+                rs = ri + r[j]
+                d2 = dx * dx + dy * dy + dz * dz
+                if d2 >= rs * rs:
+                    for h in range(H):
+                        hist[k, h] = 0.0
+                    continue
+                d = np.sqrt(d2)
+                delta = rs - d
+                inv = 1.0 / d
+                nx = dx * inv
+                ny = dy * inv
+                nz = dz * inv
+                rat = delta / min(ri, r[j])
+                if rat > best:
+                    best = rat
+                    bi = i
+                res = pair(Pn, Pt, Pr, mat[i], mat[j], delta, ri * r[j] / rs, m[i] * m[j] / (m[i] + m[j]),
+                           ri - 0.5 * delta, r[j] - 0.5 * delta, nx, ny, nz,
+                           v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2],
+                           w[i, 0], w[i, 1], w[i, 2], w[j, 0], w[j, 1], w[j, 2], hist, k, dt)
+                fb[i, 0] += res[0]
+                fb[i, 1] += res[1]
+                fb[i, 2] += res[2]
+                fb[j, 0] -= res[0]
+                fb[j, 1] -= res[1]
+                fb[j, 2] -= res[2]
+                tb[i, 0] += res[3]
+                tb[i, 1] += res[4]
+                tb[i, 2] += res[5]
+                tb[j, 0] += res[6]
+                tb[j, 1] += res[7]
+                tb[j, 2] += res[8]
+        ovbuf[c] = best
+        ovidx[c] = bi
+
+@njit(parallel=True, cache=True)
+def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
+               Pn, Pt, Pr, dt, wov, wovidx):
+    n = x.shape[0]
+    nch = fbuf.shape[0]
+    for c in prange(nch):
+        s_ov = np.zeros(S)
+        s_n = np.zeros((S, 3))
+        s_vw = np.zeros((S, 3))
+        s_key = np.zeros(S, np.int64)
+        s_slot = np.zeros(S, np.int64)
+        best = 0.0
+        bi = -1
+        for i in range((n * c) // nch, (n * (c + 1)) // nch):
+            a0 = m[i] * gx
+            a1 = m[i] * gy
+            a2 = m[i] * gz
+            b0 = 0.0
+            b1 = 0.0
+            b2 = 0.0
+            for q in range(nch):
+                a0 += fbuf[q, i, 0]
+                a1 += fbuf[q, i, 1]
+                a2 += fbuf[q, i, 2]
+                b0 += tbuf[q, i, 0]
+                b1 += tbuf[q, i, 1]
+                b2 += tbuf[q, i, 2]
+            f[i, 0] = a0
+            f[i, 1] = a1
+            f[i, 2] = a2
+            tq[i, 0] = b0
+            tq[i, 1] = b1
+            tq[i, 2] = b2
+            rat = wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, walls,
+                                Pn, Pt, Pr, dt, s_ov, s_n, s_vw, s_key, s_slot)
+            if rat > best:
+                best = rat
+                bi = i
+        wov[c] = best
+        wovidx[c] = bi
+
+@njit(cache=True)
+def forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx):
+    """Forces and torques at time t into f, tq; returns (largest overlap / radius, its particle)."""
+    x, v, w, f, tq, r, m, inertia, mat, ids, xref = S_
+    start, nbj, hist, chunks = NB
+    wc_start, wc_w, wkey, whist = WC
+    Pn, Pt, Pr = P
+    pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt, Pr, dt, L,
+                ovbuf[0], ovidx[0])
+    sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
+               Pn, Pt, Pr, dt, ovbuf[1], ovidx[1])
+    best = 0.0
+    bi = -1
+    for a in range(2):
+        for c in range(ovbuf.shape[1]):
+            if ovbuf[a, c] > best:
+                best = ovbuf[a, c]
+                bi = ovidx[a, c]
+    return best, bi
+
+@njit(cache=True)
+def rebuild(t, S_, NB, WC, walls, nw, skin, L, z0, nch, old_ids):
+    """Wrap the periodic axis, rebuild pair and wall lists (history transferred), reset the reference."""
+    x, v, w, f, tq, r, m, inertia, mat, ids, xref = S_
+    start, nbj, hist, chunks = NB
+    wc_start, wc_w, wkey, whist = WC
+    n = x.shape[0]
+    if PERIODIC:
+        for i in range(n):
+            x[i, 2] -= L * np.floor((x[i, 2] - z0) / L)
+    nstart, nj, nh = build_pairs(x, r, ids, skin, PERIODIC, L, z0, start, nbj, hist, old_ids)
+    ws, ww, wk, wh = build_walls(x, r, ids, walls, nw, t, skin, wc_start, wc_w, wkey, whist, old_ids,
+                                 whist.shape[1])
+    for i in range(n):
+        xref[i, 0] = x[i, 0]
+        xref[i, 1] = x[i, 1]
+        xref[i, 2] = x[i, 2]
+    return (nstart, nj, nh, split_chunks(nstart, nch)), (ws, ww, wk, wh)
+
+@njit(parallel=True, cache=True)
+def kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax):
+    n = x.shape[0]
+    nch = dmax.shape[0]
+    h = 0.5 * dt
+    for c in prange(nch):
+        best = 0.0
+        for i in range((n * c) // nch, (n * (c + 1)) // nch):
+            im = h / m[i]
+            ii = h / inertia[i]
+            v[i, 0] += im * f[i, 0]
+            v[i, 1] += im * f[i, 1]
+            v[i, 2] += im * f[i, 2]
+            w[i, 0] += ii * tq[i, 0]
+            w[i, 1] += ii * tq[i, 1]
+            w[i, 2] += ii * tq[i, 2]
+            x[i, 0] += dt * v[i, 0]
+            x[i, 1] += dt * v[i, 1]
+            x[i, 2] += dt * v[i, 2]
+            d0 = x[i, 0] - xref[i, 0]
+            d1 = x[i, 1] - xref[i, 1]
+            d2 = x[i, 2] - xref[i, 2]
+            dd = d0 * d0 + d1 * d1 + d2 * d2
+            if dd > best:
+                best = dd
+        dmax[c] = best
+
+@njit(parallel=True, cache=True)
+def kick(v, w, f, tq, m, inertia, dt):
+    h = 0.5 * dt
+    for i in prange(v.shape[0]):
+        im = h / m[i]
+        ii = h / inertia[i]
+        v[i, 0] += im * f[i, 0]
+        v[i, 1] += im * f[i, 1]
+        v[i, 2] += im * f[i, 2]
+        w[i, 0] += ii * tq[i, 0]
+        w[i, 1] += ii * tq[i, 1]
+        w[i, 2] += ii * tq[i, 2]
+
+@njit(cache=True)
+def first_bad(a):
+    for i in range(a.shape[0]):
+        for d in range(a.shape[1]):
+            if not np.isfinite(a[i, d]):
+                return i
+    return -1
+
+@njit(cache=True)
+def advance(nsteps, t0, dt, S_, NB, WC, P, walls, nw, gx, gy, gz, skin, L, z0, wall_speed, t_build,
+            max_overlap, check_every, fbuf, tbuf, ovbuf, ovidx, dmax, stats):
+    """Run up to ``nsteps`` steps from t0. Returns (status, steps done, particle, value, NB, WC, t_build).
+
+    ``stats`` (int64 array) counts [rebuilds, steps]; status STATUS_OVERLAP / STATUS_NONFINITE stop the loop
+    after the offending step (particle index and the overlap ratio / −1 returned).
+    """
+    x, v, w, f, tq, r, m, inertia, mat, ids, xref = S_
+    nch = fbuf.shape[0]
+    for s in range(nsteps):
+        t = t0 + (s + 1) * dt
+        kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax)
+        dm = np.sqrt(dmax.max())
+        if dm > 0.5 * skin or dm + wall_speed * (t - t_build) > skin:
+            NB, WC = rebuild(t, S_, NB, WC, walls, nw, skin, L, z0, nch, ids)
+            t_build = t
+            stats[0] += 1
+        worst, wi = forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx)
+        kick(v, w, f, tq, m, inertia, dt)
+        stats[1] += 1
+        if worst > max_overlap:
+            return STATUS_OVERLAP, s + 1, wi, worst, NB, WC, t_build
+        if (s + 1) % check_every == 0 or s == nsteps - 1:
+            for a in (x, v, w, f):
+                bi = first_bad(a)
+                if bi >= 0:
+                    return STATUS_NONFINITE, s + 1, bi, -1.0, NB, WC, t_build
+    return STATUS_OK, nsteps, -1, 0.0, NB, WC, t_build
