@@ -23,14 +23,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Iterable
 
 import numpy as np
 from numba import njit, prange
 
 from .grid import PlaneGrid
-from .kernels import KernelError, normalisation, shape_function
+from .kernels import gauss_shape, heaviside_shape, lucy_shape, normalisation, shape_function
 
 __all__ = ["SnapshotFields", "FieldError", "coarse_grain", "coarse_grain_arrays", "velocity_from_densities",
            "MODES"]
@@ -58,75 +57,114 @@ class SnapshotFields:
 
 
 def velocity_from_densities(mass_density, momentum_density, threshold: float):
-    """v̄ = p̄/ρ̄ where ρ̄ ≥ threshold (kg/m³), else v̄ = 0; returns (velocity, mask), mask True = valid.
+    """v̄ = p̄/ρ̄ where ρ̄ ≥ threshold and ρ̄ > 0 (kg/m³), else v̄ = 0; returns (velocity, mask), True = valid.
 
-    Never produces NaN or inf: non-finite input raises FieldError.
+    Never produces NaN or inf: non-finite input raises FieldError. ``threshold`` ≥ 0 (0: mask only ρ̄ = 0).
     """
-    if not (math.isfinite(threshold) and threshold > 0):
-        raise FieldError(f"mask threshold={threshold!r} must be a finite positive mass density in kg/m³")
+    if not (math.isfinite(threshold) and threshold >= 0):
+        raise FieldError(f"mask threshold={threshold!r} must be a finite mass density ≥ 0 in kg/m³")
     rho = np.asarray(mass_density, float)
     p = np.asarray(momentum_density, float)
     if not (np.all(np.isfinite(rho)) and np.all(np.isfinite(p))):
         raise FieldError("mass or momentum density contains NaN/inf: check the particle data")
-    mask = rho >= threshold
+    mask = (rho >= threshold) & (rho > 0.0)
     vel = np.zeros_like(p)
     np.divide(p, rho[..., None], out=vel, where=mask[..., None])
     return vel, mask
 
 
-@lru_cache(maxsize=None)
-def _binner(kernel: str, mode: str):
-    """Numba scatter loop specialised at compile time for one kernel shape and one mode."""
-    shape = shape_function(kernel)
-    slab = mode == "slab"
+@njit(inline="always")
+def _scatter(shape, slab, s, offsets, P, gp, nu, nv, rho, mom, volf, cnt):
+    """Add the particles of snapshot ``s`` to the nodes inside their support.
 
-    @njit(parallel=True, cache=True, fastmath=False)
-    def bin_snapshots(offsets, u, v, w, m, vx, vy, vz, vol, u0, du, nu, v0, dv, nv, width, norm, half,
-                      rho, mom, volf, cnt):
-        nsnap = offsets.size - 1
-        inv_w = 1.0 / width
-        for s in prange(nsnap):
-            for j in range(offsets[s], offsets[s + 1]):
-                wj = w[j]
+    ``P`` rows: u, v, w (plane coordinates, m), m (kg), v_x, v_y, v_z (m/s), particle volume (m³);
+    ``gp``: u0, du, v0, dv (first node and spacing, m), Δ (m), normalisation C_d/Δ^d (× 1/h in slab mode),
+    h/2 (slab half thickness, m). ``shape`` and ``slab`` are compile-time constants of the callers below.
+    """
+    u0, du, v0, dv, width, norm, half = gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], gp[6]
+    inv_w = 1.0 / width
+    for j in range(offsets[s], offsets[s + 1]):
+        wj = P[j, 2]
+        if slab:
+            if abs(wj) > half:
+                continue
+            reach = width
+        else:
+            if abs(wj) >= width:
+                continue
+            reach = math.sqrt(width * width - wj * wj)
+        uj = P[j, 0]
+        vj = P[j, 1]
+        i0 = max(0, int(math.ceil((uj - reach - u0) / du)))
+        i1 = min(nu - 1, int(math.floor((uj + reach - u0) / du)))
+        k0 = max(0, int(math.ceil((vj - reach - v0) / dv)))
+        k1 = min(nv - 1, int(math.floor((vj + reach - v0) / dv)))
+        mj = P[j, 3]
+        pxj = mj * P[j, 4]
+        pyj = mj * P[j, 5]
+        pzj = mj * P[j, 6]
+        volj = P[j, 7]
+        for k in range(k0, k1 + 1):
+            dvk = v0 + k * dv - vj
+            for i in range(i0, i1 + 1):
+                dui = u0 + i * du - uj
                 if slab:
-                    if abs(wj) > half:
-                        continue
-                    reach = width
+                    r = math.sqrt(dui * dui + dvk * dvk)
                 else:
-                    if abs(wj) >= width:
-                        continue
-                    reach = math.sqrt(width * width - wj * wj)
-                uj = u[j]
-                vj = v[j]
-                i0 = max(0, int(math.ceil((uj - reach - u0) / du)))
-                i1 = min(nu - 1, int(math.floor((uj + reach - u0) / du)))
-                k0 = max(0, int(math.ceil((vj - reach - v0) / dv)))
-                k1 = min(nv - 1, int(math.floor((vj + reach - v0) / dv)))
-                mj = m[j]
-                pxj = mj * vx[j]
-                pyj = mj * vy[j]
-                pzj = mj * vz[j]
-                volj = vol[j]
-                for k in range(k0, k1 + 1):
-                    dvk = v0 + k * dv - vj
-                    for i in range(i0, i1 + 1):
-                        dui = u0 + i * du - uj
-                        if slab:
-                            r = math.sqrt(dui * dui + dvk * dvk)
-                        else:
-                            r = math.sqrt(dui * dui + dvk * dvk + wj * wj)
-                        f = shape(r * inv_w)
-                        if f == 0.0:
-                            continue
-                        phi = norm * f
-                        rho[s, k, i] += mj * phi
-                        mom[s, k, i, 0] += pxj * phi
-                        mom[s, k, i, 1] += pyj * phi
-                        mom[s, k, i, 2] += pzj * phi
-                        volf[s, k, i] += volj * phi
-                        cnt[s, k, i] += 1
+                    r = math.sqrt(dui * dui + dvk * dvk + wj * wj)
+                f = shape(r * inv_w)
+                if f == 0.0:
+                    continue
+                phi = norm * f
+                rho[s, k, i] += mj * phi
+                mom[s, k, i, 0] += pxj * phi
+                mom[s, k, i, 1] += pyj * phi
+                mom[s, k, i, 2] += pzj * phi
+                volf[s, k, i] += volj * phi
+                cnt[s, k, i] += 1
 
-    return bin_snapshots
+
+# One cached, parallel (over snapshots) binner per kernel and mode: the shape and the mode are compile-time
+# constants (no run-time kernel branch in the loop), and module-level functions keep Numba's disk cache valid.
+@njit(parallel=True, cache=True)
+def _bin_lucy_plane(offsets, P, gp, nu, nv, rho, mom, volf, cnt):
+    for s in prange(offsets.size - 1):
+        _scatter(lucy_shape, False, s, offsets, P, gp, nu, nv, rho, mom, volf, cnt)
+
+
+@njit(parallel=True, cache=True)
+def _bin_lucy_slab(offsets, P, gp, nu, nv, rho, mom, volf, cnt):
+    for s in prange(offsets.size - 1):
+        _scatter(lucy_shape, True, s, offsets, P, gp, nu, nv, rho, mom, volf, cnt)
+
+
+@njit(parallel=True, cache=True)
+def _bin_gauss_plane(offsets, P, gp, nu, nv, rho, mom, volf, cnt):
+    for s in prange(offsets.size - 1):
+        _scatter(gauss_shape, False, s, offsets, P, gp, nu, nv, rho, mom, volf, cnt)
+
+
+@njit(parallel=True, cache=True)
+def _bin_gauss_slab(offsets, P, gp, nu, nv, rho, mom, volf, cnt):
+    for s in prange(offsets.size - 1):
+        _scatter(gauss_shape, True, s, offsets, P, gp, nu, nv, rho, mom, volf, cnt)
+
+
+@njit(parallel=True, cache=True)
+def _bin_heaviside_plane(offsets, P, gp, nu, nv, rho, mom, volf, cnt):
+    for s in prange(offsets.size - 1):
+        _scatter(heaviside_shape, False, s, offsets, P, gp, nu, nv, rho, mom, volf, cnt)
+
+
+@njit(parallel=True, cache=True)
+def _bin_heaviside_slab(offsets, P, gp, nu, nv, rho, mom, volf, cnt):
+    for s in prange(offsets.size - 1):
+        _scatter(heaviside_shape, True, s, offsets, P, gp, nu, nv, rho, mom, volf, cnt)
+
+
+_BINNERS = {("lucy", "plane"): _bin_lucy_plane, ("lucy", "slab"): _bin_lucy_slab,
+            ("gauss", "plane"): _bin_gauss_plane, ("gauss", "slab"): _bin_gauss_slab,
+            ("heaviside", "plane"): _bin_heaviside_plane, ("heaviside", "slab"): _bin_heaviside_slab}
 
 
 def _check_params(kernel, width, mode, slab_thickness):
@@ -180,7 +218,7 @@ def coarse_grain(grid: PlaneGrid, snapshots: Iterable, *, kernel: str = "lucy", 
     if not (isinstance(chunk, int) and chunk >= 1):
         raise FieldError(f"chunk={chunk!r} must be an integer ≥ 1")
     reach_w = half if mode == "slab" else width
-    binner = _binner(kernel, mode)
+    binner = _BINNERS[(kernel, mode)]
     times, parts = [], []
     rho_l, mom_l, vol_l, cnt_l = [], [], [], []
 
@@ -189,20 +227,22 @@ def coarse_grain(grid: PlaneGrid, snapshots: Iterable, *, kernel: str = "lucy", 
             return
         counts = np.array([p[1].shape[0] for p in parts], dtype=np.int64)
         offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        uvw = np.concatenate([p[0] for p in parts]) if counts.sum() else np.zeros((0, 3))
-        m = np.concatenate([p[1] for p in parts])
-        vel = np.concatenate([p[2] for p in parts]) if counts.sum() else np.zeros((0, 3))
-        vol = np.concatenate([p[3] for p in parts])
+        P = np.empty((int(counts.sum()), 8))
+        a = 0
+        for uvw, m, vel, vol in parts:
+            b = a + m.shape[0]
+            P[a:b, 0:3] = uvw
+            P[a:b, 3] = m
+            P[a:b, 4:7] = vel
+            P[a:b, 7] = vol
+            a = b
         ns = len(parts)
         rho = np.zeros((ns, grid.n_y, grid.n_x))
         mom = np.zeros((ns, grid.n_y, grid.n_x, 3))
         volf = np.zeros((ns, grid.n_y, grid.n_x))
         cnt = np.zeros((ns, grid.n_y, grid.n_x), dtype=np.int32)
-        binner(offsets, np.ascontiguousarray(uvw[:, 0]), np.ascontiguousarray(uvw[:, 1]),
-               np.ascontiguousarray(uvw[:, 2]), m, np.ascontiguousarray(vel[:, 0]),
-               np.ascontiguousarray(vel[:, 1]), np.ascontiguousarray(vel[:, 2]), vol,
-               float(grid.u[0]), grid.dx, grid.n_x, float(grid.v[0]), grid.dy, grid.n_y,
-               float(width), norm, half, rho, mom, volf, cnt)
+        gp = np.array([grid.u[0], grid.dx, grid.v[0], grid.dy, width, norm, half], dtype=np.float64)
+        binner(offsets, P, gp, grid.n_x, grid.n_y, rho, mom, volf, cnt)
         rho_l.append(rho); mom_l.append(mom); vol_l.append(volf); cnt_l.append(cnt)
         parts.clear()
 

@@ -68,7 +68,7 @@ def test_bad_inputs_raise_named_errors():
     with pytest.raises(FieldError, match="NaN"):
         coarse_grain_arrays(g, bad, vel, m, r, width=0.003)
     with pytest.raises(FieldError, match="threshold"):
-        velocity_from_densities(np.ones(3), np.ones((3, 3)), 0.0)
+        velocity_from_densities(np.ones(3), np.ones((3, 3)), -1.0)
     with pytest.raises(KernelError, match="dim"):
         normalisation("lucy", 4)
 

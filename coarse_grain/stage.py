@@ -1,0 +1,273 @@
+"""Stage entry of the coarse graining: DEM outputs → ``inlet_fields.h5``, ``profiles.h5`` (thesis 3.3, 3.4).
+
+``run(scene, outdir, dem_dir)`` reads ``<dem_dir>/particles.h5`` (series ``plane`` at every output step,
+``full`` at a coarse interval) and ``<dem_dir>/throughput.h5``, and writes
+
+- ``inlet_fields.h5``: the phase-averaged fields (eq. 3.11) on the CG grid at the inlet plane;
+- ``profiles.h5``: Σ(V̇(z;t)) (eq. 3.9), cylindrical components along z (eq. 3.12), v(t) on the planes z0, z1, z2
+  with their FFT period and v_x–v_y phase difference, one CG snapshot with its particle slice (fig. 3.7), and the
+  flux consistency ∫∫ p̄_z dA against ρ_P V̇ at the CG plane.
+
+The numerical work takes a ``CGSettings`` record; ``settings_from_scene`` is the only code that knows the scene
+schema. Data window: the gathering phase of ``throughput.h5`` (phase label 3) when labelled, else the last
+N screw periods of the plane series.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .diagnostics import cylindrical_profiles, dominant_period, plane_time_series, rotation_sign, throughput_deviation
+from .fields import MODES, coarse_grain
+from .grid import PlaneGrid, check_width
+from .kernels import KERNELS
+from .phase import RULES, phase_average
+from .profiles import write_profiles
+
+__all__ = ["CGSettings", "SettingsError", "settings_from_scene", "run", "run_files", "inlet_fields_from_snapshots"]
+
+
+class SettingsError(ValueError):
+    """A CG setting is out of range."""
+
+
+@dataclass(frozen=True)
+class CGSettings:
+    """Parameters of the CG stage, SI units (defaults: the thesis, 3.2.5 and 3.3.1)."""
+
+    plane_z: float = 0.15                    # m, CG plane (z1)
+    grid_length: float = 0.05                # m, side l of the square grid region
+    n_x: int = 39                            # nodes along x
+    n_y: int = 25                            # nodes along y
+    center_xy: tuple = (0.0, 0.0)            # m, grid centre
+    kernel: str = "lucy"
+    mode: str = "plane"
+    width: float = 2.25e-3                   # m, Δ = 2.5 r_P
+    slab_thickness: float | None = None      # m, slab mode only (default 2Δ)
+    mask_density: float = 78.0               # kg/m³ (0.05 ρ_P)
+    n_periods: int = 5                       # N, eq. 3.11
+    phase_bins: int | None = None            # default round(T_S/Δt)
+    phase_rule: str = "linear"               # off-grid output times (coarse_grain.phase)
+    omega: float = 48 * 2 * math.pi / 60     # rad/s, ω_S
+    rotation: str = "clockwise"              # seen with the flow coming towards the viewer
+    chamber_width: float | None = 0.06       # m, w of eq. 3.10 (None: no side walls)
+    max_radius: float = 0.99e-3              # m, max r_j of eq. 3.10
+    particle_density: float = 1560.0         # kg/m³, ρ_P (flux check: ρ_P V̇)
+    diagnostic_planes: tuple = (0.12, 0.15, 0.165)   # m, z0, z1, z2 (fig. 3.10)
+    profile_z: tuple = (0.0, 0.21)           # m, axial range of the cylindrical profiles
+    profile_slice: float = 0.002             # m, axial slice width (chapter 2: 2 mm)
+    axis_xy: tuple = (0.0, 0.0)              # m, screw axis
+    throughput_smooth: float | None = None   # s, moving average of V̇ before eq. 3.9 (default T_S)
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def period(self) -> float:
+        return 2 * math.pi / self.omega
+
+    def grid(self) -> PlaneGrid:
+        return PlaneGrid(self.grid_length, self.grid_length, self.n_x, self.n_y,
+                         origin=(float(self.center_xy[0]), float(self.center_xy[1]), float(self.plane_z)))
+
+    def validate(self) -> "CGSettings":
+        def pos(name):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise SettingsError(f"cg setting {name}={v!r} must be a finite positive number")
+        for n in ("grid_length", "width", "omega", "particle_density", "profile_slice"):
+            pos(n)
+        if self.kernel not in KERNELS:
+            raise SettingsError(f"cg setting kernel={self.kernel!r}; allowed: {', '.join(KERNELS)}")
+        if self.mode not in MODES:
+            raise SettingsError(f"cg setting mode={self.mode!r}; allowed: {', '.join(MODES)}")
+        if self.phase_rule not in RULES:
+            raise SettingsError(f"cg setting phase_rule={self.phase_rule!r}; allowed: {', '.join(RULES)}")
+        rotation_sign(self.rotation)
+        if not (math.isfinite(self.mask_density) and self.mask_density >= 0):
+            raise SettingsError(f"cg setting mask_density={self.mask_density!r} must be ≥ 0 kg/m³")
+        if not (isinstance(self.n_periods, int) and self.n_periods >= 1):
+            raise SettingsError(f"cg setting n_periods={self.n_periods!r} must be an integer ≥ 1")
+        if self.profile_z[1] <= self.profile_z[0]:
+            raise SettingsError(f"cg setting profile_z={self.profile_z!r} must be an increasing pair in m")
+        check_width(self.grid(), self.width, self.chamber_width, self.max_radius)
+        return self
+
+
+def settings_from_scene(scene) -> CGSettings:
+    """Read ``scene.cg.*``, ``scene.device.*``, ``scene.particles.*`` into a ``CGSettings``."""
+    cg, dev, part = scene.cg, scene.device, scene.particles
+    planes = getattr(dev, "planes", None)
+    z1 = cg.plane_z if cg.plane_z is not None else (planes.z1 if planes is not None else dev.screw.length)
+    diag = (planes.z0, planes.z1, planes.z2) if planes is not None else (0.5 * dev.screw.length,)
+    z_end = planes.z4 if planes is not None else dev.screw.length
+    chamber = getattr(dev, "chamber", None)
+    return CGSettings(
+        plane_z=float(z1), grid_length=float(cg.grid.size), n_x=int(cg.grid.nx), n_y=int(cg.grid.ny),
+        center_xy=(float(cg.grid.center_x), float(cg.grid.center_y)), kernel=cg.kernel, mode=cg.mode,
+        width=float(cg.width_factor * part.radius), slab_thickness=getattr(cg, "slab_thickness", None),
+        mask_density=float(cg.mask_threshold * part.density), n_periods=int(cg.n_periods),
+        phase_bins=cg.phase_bins, phase_rule=getattr(cg, "phase_rule", "linear"),
+        omega=float(dev.screw.omega), rotation=dev.screw.rotation,
+        chamber_width=float(chamber.width) if chamber is not None else None,
+        max_radius=float(part.r_max), particle_density=float(part.density),
+        diagnostic_planes=tuple(float(z) for z in diag), profile_z=(0.0, float(z_end)),
+        profile_slice=float(getattr(cg, "profile_slice", 0.002)),
+    ).validate()
+
+
+def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | None = None):
+    """CG every snapshot on the settings' grid and phase-average: (InletFields, SnapshotFields, PhaseAveraged)."""
+    from pipeline.contracts.inlet_fields import InletFields
+
+    g = settings.grid()
+    snaps = coarse_grain(g, snapshots, kernel=settings.kernel, width=settings.width, mode=settings.mode,
+                         slab_thickness=settings.slab_thickness)
+    pa = phase_average(snaps.times, snaps.mass_density, snaps.momentum_density, period=settings.period,
+                       threshold=settings.mask_density, n_bins=settings.phase_bins, n_periods=settings.n_periods,
+                       t_ref=t_ref, rule=settings.phase_rule,
+                       extra={"volume_fraction": snaps.volume_fraction, "count": snaps.count.astype(float)})
+    fields = InletFields(x=g.x, y=g.y, z_plane=g.z_plane, period=settings.period, phase_times=pa.phase_times,
+                         mass_density=pa.mass_density, momentum_density=pa.momentum_density, velocity=pa.velocity,
+                         mask=pa.mask, volume_fraction=pa.extra["volume_fraction"], count=pa.extra["count"],
+                         kernel=settings.kernel, width=settings.width, n_periods=pa.n_periods)
+    return fields, snaps, pa
+
+
+def _window(settings, plane_times, thr):
+    """(t_ref, t_end) of the phase average: gathering phase if labelled, else the last N periods."""
+    T, N = settings.period, settings.n_periods
+    dt = float(np.median(np.diff(plane_times))) if plane_times.size > 1 else 0.0
+    if thr is not None and "phase" in thr and np.any(thr["phase"] == 3):
+        tg = thr["times"][thr["phase"] == 3]
+        dtt = float(np.median(np.diff(thr["times"]))) if thr["times"].size > 1 else 0.0
+        start = tg[0] - dtt * (1 - 1e-6)
+    else:
+        start = plane_times[-1] + dt - N * T
+    cand = plane_times[plane_times >= start - 1e-9 * T]
+    if cand.size == 0:
+        raise SettingsError(f"no plane snapshot after t = {start:.6g} s for the phase average")
+    t_ref = float(cand[0])
+    return t_ref, t_ref + N * T
+
+
+def run_files(settings: CGSettings, outdir, particles_path, throughput_path=None, scene_text: str = "") -> dict:
+    """The stage on explicit files (``run`` resolves them from the scene); returns the metrics dict."""
+    from pipeline.contracts.inlet_fields import write_inlet_fields
+    from pipeline.contracts.particles import read_particles
+    from pipeline.contracts.throughput import read_throughput
+
+    from .inputs import particles_series
+
+    t0 = time.perf_counter()
+    settings.validate()
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    thr = read_throughput(throughput_path) if throughput_path and Path(throughput_path).exists() else None
+    metrics: dict = {"settings": {k: v for k, v in asdict(settings).items() if k != "extra"}}
+    with read_particles(particles_path) as pf:
+        series = "plane" if "plane" in pf.groups else "full"
+        ptimes = pf.groups[series].times
+        t_ref, t_end = _window(settings, ptimes, thr)
+        eps = 1e-9 * settings.period
+        fields, snaps, pa = inlet_fields_from_snapshots(
+            settings, particles_series(pf, series, t_ref - eps, t_end - eps), t_ref=t_ref)
+        write_inlet_fields(outdir / "inlet_fields.h5", fields, scene_text)
+        g = settings.grid()
+        prof: dict = {}
+
+        # flux consistency: time mean of ∫∫ p̄_z dA against ρ_P V̇ at the CG plane
+        flux_t = snaps.momentum_density[..., 2].sum(axis=(1, 2)) * g.dx * g.dy
+        root_attrs = {"z_plane": g.z_plane, "period": settings.period, "width": settings.width,
+                      "rotation": settings.rotation, "rotation_sign": rotation_sign(settings.rotation),
+                      "flux_cg": float(flux_t.mean())}
+        metrics.update({"series": series, "n_snapshots": int(snaps.times.size), "t_ref": t_ref, "t_end": t_end,
+                        "phase_bins": int(pa.phase_times.size), "n_periods": pa.n_periods,
+                        "valid_fraction": float(fields.mask.mean()), "flux_cg_kg_s": float(flux_t.mean())})
+
+        if thr is not None:
+            smooth = settings.throughput_smooth if settings.throughput_smooth is not None else settings.period
+            if "phase" in thr and np.any(np.isin(thr["phase"], (2, 3))):
+                ts = thr["times"][np.isin(thr["phase"], (2, 3))]
+                win = (float(ts[0]), float(ts[-1]))
+            else:
+                win = (t_ref, t_end)
+            dev = throughput_deviation(thr["times"], thr["volume_rate"], win, smooth, thr["plane_z"])
+            prof["throughput"] = {"times": thr["times"], "plane_z": thr["plane_z"], "rate": dev["rate"],
+                                  "deviation": dev["deviation"], "steady": dev["steady"],
+                                  "attrs": {"window_start": win[0], "window_end": win[1], "smooth": smooth}}
+            j = int(np.argmin(np.abs(thr["plane_z"] - g.z_plane)))
+            if abs(thr["plane_z"][j] - g.z_plane) < 1e-6:
+                sel = (thr["times"] > t_ref) & (thr["times"] <= t_end)
+                if sel.any():
+                    cross = float(settings.particle_density * thr["volume_rate"][sel, j].mean())
+                    root_attrs["flux_crossings"] = cross
+                    metrics["flux_crossings_kg_s"] = cross
+                    if cross != 0:
+                        root_attrs["flux_ratio"] = float(flux_t.mean() / cross)
+                        metrics["flux_ratio"] = root_attrs["flux_ratio"]
+            metrics["throughput_steady_m3_s"] = dev["steady"].tolist()
+
+        # cylindrical profiles along z from the full snapshots of the window
+        full_series = "full" if "full" in pf.groups else series
+        lo, hi = settings.profile_z
+        nb = max(1, int(round((hi - lo) / settings.profile_slice)))
+        fsnaps = list(particles_series(pf, full_series, t_ref - eps, t_end - eps))
+        if not fsnaps:  # coarse full interval: use what lies closest to the window
+            ft = pf.groups[full_series].times
+            fsnaps = list(particles_series(pf, full_series, float(ft[-1]), float(ft[-1])))
+        cyl = cylindrical_profiles(fsnaps, np.linspace(lo, hi, nb + 1), axis_xy=settings.axis_xy,
+                                   rotation=settings.rotation)
+        prof["cylindrical"] = {k: cyl[k] for k in ("z_edges", "z", "v_r", "v_phi", "v_z", "mass", "valid")}
+        prof["cylindrical"]["attrs"] = {"n_snapshots": cyl["n_snapshots"], "series": full_series}
+        del fsnaps
+
+        # v(t) on the diagnostic planes
+        ts = plane_time_series(particles_series(pf, series, t_ref - eps, t_end - eps), settings.diagnostic_planes,
+                               settings.width)
+        npl = len(settings.diagnostic_planes)
+        per, freq, dphi = np.zeros(npl), np.zeros(npl), np.zeros(npl)
+        valid = np.all(ts["count"] > 0, axis=0)
+        for k in range(npl):
+            if valid[k] and ts["times"].size >= 8:
+                d = dominant_period(ts["times"], ts["velocity"][:, k, 0], ts["velocity"][:, k, 1])
+                per[k], freq[k], dphi[k] = d["period"], d["frequency"], d["phase_difference"]
+            else:
+                valid[k] = False
+        prof["planes"] = {"z": ts["planes_z"], "times": ts["times"], "velocity": ts["velocity"], "mass": ts["mass"],
+                          "count": ts["count"], "period": per, "frequency": freq, "phase_difference": dphi,
+                          "valid": valid, "attrs": {"half_width": ts["half_width"]}}
+        metrics["plane_period_s"] = per.tolist()
+        metrics["plane_phase_difference_rad"] = dphi.tolist()
+
+        # one snapshot for fig. 3.7: the plane snapshot nearest the middle of the window
+        i = int(np.argmin(np.abs(snaps.times - 0.5 * (t_ref + t_end))))
+        vel_i, mask_i = snaps.velocity(settings.mask_density)
+        gi = int(np.argmin(np.abs(ptimes - snaps.times[i])))
+        raw = pf.groups[series].snapshot(gi)  # one snapshot, the public accessor
+        near = np.abs(np.asarray(raw["position"], float)[:, 2] - g.z_plane) <= settings.width
+        prof["snapshot"] = {"x": g.x, "y": g.y, "mass_density": snaps.mass_density[i], "velocity": vel_i[i],
+                            "mask": mask_i[i], "particle_position": np.asarray(raw["position"], float)[near],
+                            "particle_velocity": np.asarray(raw["velocity"], float)[near],
+                            "particle_radius": np.asarray(raw["radius"], float)[near],
+                            "attrs": {"time": float(snaps.times[i]), "grid_length": settings.grid_length,
+                                      "chamber_width": settings.chamber_width or 0.0}}
+    write_profiles(outdir / "profiles.h5", prof, scene_text, root_attrs)
+    metrics["wall_time_s"] = time.perf_counter() - t0
+    return metrics
+
+
+def run(scene, outdir, dem_dir=None, settings: CGSettings | None = None, **_ignored) -> dict:
+    """``rollcomp cg SCENE``: read ``<dem_dir>/particles.h5`` and ``throughput.h5``, write the CG outputs."""
+    settings = settings or settings_from_scene(scene)
+    outdir = Path(outdir)
+    dem_dir = Path(dem_dir) if dem_dir is not None else outdir.parent / "dem"
+    scene_text = ""
+    try:
+        from pipeline.scene import resolved_yaml
+        scene_text = resolved_yaml(scene)
+    except Exception:  # noqa: BLE001 - provenance text is best effort, never blocks the stage
+        scene_text = getattr(scene, "name", "")
+    return run_files(settings, outdir, dem_dir / "particles.h5", dem_dir / "throughput.h5", scene_text)

@@ -1,0 +1,66 @@
+"""End-to-end CG stage on synthetic DEM files with known answers (helical outlet flow, tests/cg/cg_synth.py)."""
+import math
+
+import numpy as np
+import pytest
+
+from coarse_grain.keys import InletInterpolator
+from coarse_grain.profiles import read_profiles
+from coarse_grain.stage import CGSettings, SettingsError, run_files
+from pipeline.contracts.inlet_fields import read_inlet_fields
+
+from cg_synth import make_dem_outputs
+
+
+@pytest.fixture(scope="module")
+def stage_out(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cg")
+    info = make_dem_outputs(d)
+    s = CGSettings(n_periods=2)
+    metrics = run_files(s, d / "out", d / "particles.h5", d / "throughput.h5")
+    return d / "out", metrics, info
+
+
+def test_inlet_fields_contract_and_phase_grid(stage_out):
+    out, m, info = stage_out
+    f = read_inlet_fields(out / "inlet_fields.h5")
+    assert f.period == pytest.approx(info["period"])
+    assert f.phase_times.size == 125 and m["phase_bins"] == 125  # round(T_S/Δt) = 125 for 1.25 s / 0.01 s
+    assert f.n_periods == 2 and f.velocity.shape == (125, 25, 39, 3)
+    assert np.all(np.isfinite(f.velocity)) and np.all(f.velocity[~f.mask] == 0)
+    # inside the annulus the phase-averaged v_z lies within the particles' speed range
+    vz = f.velocity[..., 2][f.mask]
+    assert vz.size > 0 and vz.min() > 0.004 and vz.max() < 0.016
+    it = InletInterpolator(f, outside="clamp")
+    v = it.velocity(np.array([[0.0, 0.0], [0.014, 0.0]]), 0.3)
+    assert v.shape == (2, 3)
+
+
+def test_flux_consistency_against_crossings(stage_out):
+    _, m, _ = stage_out
+    assert m["flux_ratio"] == pytest.approx(1.0, abs=0.02)
+
+
+def test_profiles_swirl_sign_period_and_phase(stage_out):
+    out, m, info = stage_out
+    p = read_profiles(out / "profiles.h5")
+    cyl = p["cylindrical"]
+    sel = cyl["valid"] & (cyl["z"] > 0.1) & (cyl["z"] < 0.16)
+    # rigid rotation: mass-weighted mean v_φ = ω_S <r> > 0 (clockwise screw), v_r = 0
+    assert np.all(cyl["v_phi"][sel] > 0.5 * info["omega"] * 0.0095)
+    assert np.abs(cyl["v_r"][sel]).max() < 1e-6 * info["omega"] * 0.0195  # float32 positions
+    pl = p["planes"]
+    assert pl["valid"].all()
+    assert np.allclose(pl["period"], info["period"], rtol=0.03)
+    assert np.allclose(pl["phase_difference"], -math.pi / 2, atol=0.15)
+    thr = p["throughput"]
+    assert thr["deviation"].shape == thr["rate"].shape and np.all(thr["steady"] > 0)
+    snap = p["snapshot"]
+    assert snap["mass_density"].shape == (25, 39) and snap["particle_position"].shape[1] == 3
+
+
+def test_settings_validation_names_the_setting():
+    with pytest.raises(SettingsError, match="kernel='cubic'"):
+        CGSettings(kernel="cubic").validate()
+    with pytest.raises(ValueError, match="eq. 3.10"):
+        CGSettings(width=1e-3).validate()
