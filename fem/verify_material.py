@@ -246,7 +246,8 @@ def case_johanson_incompressible_limit(K: float = 1e5) -> dict:
     delta, phi_w = math.radians(P["delta_deg"]), math.radians(P["phi_w_deg"])
     nu = johanson_nu(delta, phi_w)
     mu, A0 = math.pi / 4 - delta / 2, (nu + math.pi / 2) / 2
-    expected = 4 * (math.pi / 2 - nu) * math.tan(delta) / ((1 - S / D) * (1 / math.tan(A0 - mu) - 1 / math.tan(A0 + mu)))
+    cot = lambda z: 1.0 / math.tan(z)  # noqa: E731
+    expected = 4 * (math.pi / 2 - nu) * math.tan(delta) / ((1 - S / D) * (cot(A0 - mu) - cot(A0 + mu)))
     measured = K * nip_angle(K, delta, phi_w, D, S)
     return _case("johanson_incompressible_limit", "K_times_nip_angle", "rad", expected, measured, 1e-3,
                  dict(P, K=K))
