@@ -34,7 +34,7 @@ STAGES = {
 }
 #: verification modules per stage (each has run_cases(quick) -> list of case dicts)
 VERIFY = {
-    "dem": ("dem.verify", "dem.walls.verify"),
+    "dem": ("dem.verify", "dem.walls.verify", "dem.verify_cohesion"),
     "cg": ("coarse_grain.verify",),
     "fem": ("fem.verify_material", "fem.verify"),
 }
