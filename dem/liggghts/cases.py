@@ -159,8 +159,10 @@ def restitution_case(e, workdir, *, radius=0.9e-3, speed=1.0, youngs=1e7, poisso
 
 
 def rolling_cdt_case(workdir, *, radius=0.9e-3, mu_r=0.1, v0=0.05, youngs=1e7, poisson=0.3, density=1560.0,
-                     mu=0.5, g=9.81, duration=0.05, tolerance=0.02):
-    """Sphere rolling without slip on a plane (rolling_friction cdt); fits dv/dt over the second half."""
+                     mu=0.5, g=9.81, duration=0.05, tolerance=0.02, model="cdt"):
+    """Sphere rolling without slip on a plane; fits dv/dt over the second half of the run.
+
+    model "cdt", or "epsd2" whose rolling spring saturates at the same torque μr |Fn| R while rolling."""
     m = density * 4.0 / 3.0 * math.pi * radius ** 3
     y_eff = 1.0 / (2 * (1 - poisson ** 2) / youngs)
     d_eq = (3 * m * g / (4 * y_eff * math.sqrt(radius))) ** (2.0 / 3.0)  # static Hertz overlap
@@ -169,7 +171,7 @@ def rolling_cdt_case(workdir, *, radius=0.9e-3, mu_r=0.1, v0=0.05, youngs=1e7, p
     L = 0.2
     rf = np.array([[mu_r, mu_r], [mu_r, mu_r]])
     deck = Deck(box_lo=(-L, -L, -radius), box_hi=(L, L, 4 * radius), youngs=(youngs, youngs),
-                poisson=(poisson, poisson), restitution=0.5, friction=mu, rolling_friction=rf, rolling="cdt",
+                poisson=(poisson, poisson), restitution=0.5, friction=mu, rolling_friction=rf, rolling=model,
                 dt=dt, gravity=(0, 0, -g), skin=0.2 * radius)
     r_c = radius - d_eq / 2
     deck.add_particles([[0, 0, radius - d_eq]], [radius], density, velocities=[[v0, 0, 0]],
@@ -193,7 +195,8 @@ def rolling_cdt_case(workdir, *, radius=0.9e-3, mu_r=0.1, v0=0.05, youngs=1e7, p
     expected = 5.0 / 7.0 * mu_r * g
     params = {"radius": radius, "rolling_friction": mu_r, "friction": mu, "gravity": g, "v0": v0,
               "youngs_modulus": youngs, "poisson": poisson, "density": density, "dt": dt, "engine": "LIGGGHTS 3.8.0"}
-    return _case("rolling_cdt_deceleration", "deceleration", "m/s^2", expected, -slope, tolerance, params)
+    params["rolling_model"] = model
+    return _case(f"rolling_{model}_deceleration", "deceleration", "m/s^2", expected, -slope, tolerance, params)
 
 
 RESTITUTION_TARGETS = (0.2, 0.5, 0.83, 0.98)
@@ -208,4 +211,5 @@ def run_reference_cases(workdir, quick: bool = False) -> list:
     for e in RESTITUTION_TARGETS:
         out.append(restitution_case(e, workdir / f"restitution_{e}"))
     out.append(rolling_cdt_case(workdir / "rolling_cdt"))
+    out.append(rolling_cdt_case(workdir / "rolling_epsd2", model="epsd2"))
     return out

@@ -15,7 +15,10 @@ The bed (engine-neutral, :func:`dense_bed`):
   ``n_time`` steps that are timed, both reported in µs per particle-step (loop time / (steps · particles)).
   Verlet skin 0.1 r_mean = 0.09 mm, rebuild on half-skin displacement (LIGGGHTS ``neigh_modify delay 0``).
 
-:func:`dense_bed_deck` writes the LIGGGHTS deck of that bed; :func:`run_dense_bed` runs it and returns timings.
+:func:`dense_bed_deck` writes the LIGGGHTS settling deck; :func:`settle_dense_bed` runs it once and keeps the settled
+state (``settled.dump``, full precision, readable with :func:`settled_state` by any engine); :func:`run_dense_bed`
+restarts from that state on np ranks (contact history empty at the restart, as for any engine loading the arrays)
+and returns the timings of the ``n_time`` timed steps.
 """
 
 from __future__ import annotations
@@ -29,7 +32,8 @@ import numpy as np
 from .deck import Deck
 from .runner import run_liggghts
 
-__all__ = ["DenseBed", "dense_bed", "dense_bed_deck", "run_dense_bed", "TABLE_3_2"]
+__all__ = ["DenseBed", "dense_bed", "dense_bed_deck", "settle_dense_bed", "settled_state", "timed_bed_deck",
+           "run_dense_bed", "TABLE_3_2"]
 
 TABLE_3_2 = dict(density=1560.0, youngs_particle=1.0e10, youngs_wall=1.8e11, poisson=0.30, e_pp=0.83, e_pw=0.80,
                  mu_pp=0.53, mu_pw=0.20, mu_r_pp=0.25, mu_r_pw=0.10)
@@ -94,13 +98,11 @@ def dense_bed(n: int, seed: int = 2026, *, r_mean: float = 0.9e-3, spread: float
                     mats)
 
 
-def dense_bed_deck(n: int, seed: int = 2026, directory=".", *, bed: DenseBed | None = None, **kw) -> Path:
-    """Write the LIGGGHTS deck of :func:`dense_bed` (``dense_bed(n, seed, **kw)`` unless ``bed`` is given).
+_DUMP_COLS = "id radius mass x y z vx vy vz omegax omegay omegaz"
+_DUMP_FMT = "%d " + " ".join(["%.17g"] * 11)
 
-    The deck runs ``n_settle`` steps, then ``n_time`` steps, and writes the settled state to ``settled.dump``
-    (dump custom id radius mass x y z vx vy vz omegax omegay omegaz) after the settling run.
-    """
-    b = bed if bed is not None else dense_bed(n, seed, **kw)
+
+def _deck(b: DenseBed, positions, radii, velocities=None, omegas=None) -> Deck:
     m = b.materials
     deck = Deck(box_lo=b.box_lo, box_hi=b.box_hi, youngs=(m["youngs_particle"], m["youngs_wall"]),
                 poisson=(m["poisson"], m["poisson"]),
@@ -108,26 +110,88 @@ def dense_bed_deck(n: int, seed: int = 2026, directory=".", *, bed: DenseBed | N
                 friction=[[m["mu_pp"], m["mu_pw"]], [m["mu_pw"], m["mu_pw"]]],
                 rolling_friction=[[m["mu_r_pp"], m["mu_r_pw"]], [m["mu_r_pw"], m["mu_r_pw"]]],
                 rolling=b.rolling, dt=b.dt, gravity=b.gravity, skin=b.skin, thermo_every=1000)
-    deck.add_particles(b.position, b.radius, m["density"])
+    deck.add_particles(positions, radii, m["density"], velocities=velocities, omegas=omegas)
     deck.add_box_walls(b.box_lo, b.box_hi, 2)
+    return deck
+
+
+def dense_bed_deck(n: int, seed: int = 2026, directory=".", *, bed: DenseBed | None = None, **kw) -> Path:
+    """Write the LIGGGHTS settling deck of :func:`dense_bed` (``dense_bed(n, seed, **kw)`` unless ``bed`` is given).
+
+    It runs ``n_settle`` steps from the lattice and writes the settled state, full precision, to
+    ``settled.dump`` (dump custom id radius mass x y z vx vy vz omegax omegay omegaz).
+    """
+    b = bed if bed is not None else dense_bed(n, seed, **kw)
+    deck = _deck(b, b.position, b.radius)
     deck.run(b.n_settle)
-    deck.add_raw("write_dump all custom settled.dump id radius mass x y z vx vy vz omegax omegay omegaz")
-    deck.run(b.n_time)
+    deck.add_raw(f'write_dump all custom settled.dump {_DUMP_COLS} modify format "{_DUMP_FMT}" sort id')
     return deck.write(directory)
+
+
+def settled_state(path) -> dict:
+    """Arrays of a settled bed (``settled.dump``): ids, position, velocity, omega, radius, mass (SI)."""
+    from pipeline.contracts.liggghts_dump import read_dump
+
+    from .convert import frame_arrays
+
+    return frame_arrays(read_dump(path))
+
+
+def timed_bed_deck(bed: DenseBed, settled: dict, directory, n_time: int | None = None) -> Path:
+    """Deck that restarts from a settled state (contact history starts empty) and runs ``n_time`` timed steps."""
+    deck = _deck(bed, settled["position"], settled["radius"], settled["velocity"], settled["omega"])
+    deck.run(bed.n_time if n_time is None else n_time)
+    return deck.write(directory)
+
+
+def settle_dense_bed(n: int, seed: int = 2026, directory=".", *, timeout: float | None = None, **kw) -> Path:
+    """Run the settling deck once (np = 1) and return ``directory/settled.dump``; reused when already there for the
+    same bed parameters (``bed.json``)."""
+    import json
+
+    directory = Path(directory)
+    b = dense_bed(n, seed, **kw)
+    key = json.dumps({"n": b.n, "seed": b.seed, "dt": b.dt, "n_settle": b.n_settle, "rolling": b.rolling,
+                      "materials": b.materials}, sort_keys=True)
+    out = directory / "settled.dump"
+    if out.is_file() and (directory / "bed.json").is_file() and (directory / "bed.json").read_text() == key:
+        return out
+    dense_bed_deck(n, seed, directory, bed=b)
+    res = run_liggghts(directory, np=1, timeout=timeout)
+    if not out.is_file() or res.loops[-1].atoms != n:
+        raise RuntimeError(f"settling lost particles or wrote no settled.dump (see {res.log})")
+    (directory / "bed.json").write_text(key)
+    return out
 
 
 def run_dense_bed(n: int, seed: int = 2026, directory=".", *, np: int = 1, timeout: float | None = None,
                   **kw) -> dict:
-    """Write and run the deck; returns µs per particle-step of the settling and the timed windows."""
+    """Settle (cached in ``directory/settle``) and time ``n_time`` steps on ``np`` ranks in ``directory/np<np>``.
+
+    Returns µs per particle-step from LIGGGHTS' loop (wall) time, and from the CPU time of the timed process tree
+    (all ranks, including reading the data file), with the settling cost when it ran now.
+    """
+    import resource
+
+    directory = Path(directory)
     bed = dense_bed(n, seed, **kw)
-    dense_bed_deck(n, seed, directory, bed=bed)
-    res = run_liggghts(directory, np=np, timeout=timeout)
-    if len(res.loops) != 2:
-        raise RuntimeError(f"expected two runs in {res.log}, found {len(res.loops)}")
-    settle, timed = res.loops
+    settled = settle_dense_bed(n, seed, directory / "settle", timeout=timeout, **kw)
+    settle_log = (directory / "settle" / "log.liggghts").read_text(errors="replace")
+    from .runner import parse_loop_times
+
+    settle_loop = parse_loop_times(settle_log)[0]
+    state = settled_state(settled)
+    tdir = directory / f"np{np}"
+    timed_bed_deck(bed, state, tdir)
+    cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    res = run_liggghts(tdir, np=np, timeout=timeout)
+    cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
+    (timed,) = res.loops
     if timed.atoms != n:
-        raise RuntimeError(f"the bed lost particles: {timed.atoms} of {n} left after settling (see {res.log})")
+        raise RuntimeError(f"the bed lost particles: {timed.atoms} of {n} left (see {res.log})")
     return {"n": n, "np": np, "dt": bed.dt, "youngs_particle": bed.materials["youngs_particle"],
-            "settle_steps": settle.steps, "settle_us_per_particle_step": settle.us_per_particle_step,
+            "settle_steps": settle_loop.steps, "settle_us_per_particle_step": settle_loop.us_per_particle_step,
             "time_steps": timed.steps, "us_per_particle_step": timed.us_per_particle_step,
-            "loop_s": timed.seconds, "wall_s": res.wall_s, "log": str(res.log)}
+            "cpu_us_per_particle_step": 1e6 * cpu / (timed.steps * n), "loop_s": timed.seconds,
+            "wall_s": res.wall_s, "log": str(res.log)}

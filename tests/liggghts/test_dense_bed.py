@@ -33,7 +33,7 @@ def test_bed_deck_text(tmp_path):
     p = dense_bed_deck(500, 7, tmp_path, n_settle=10, n_time=5)
     t = p.read_text()
     assert "hard_particles yes" in t and "rolling_friction cdt" in t
-    assert t.count("wall/gran") == 6 and t.count("\nrun ") == 2
+    assert t.count("wall/gran") == 6 and t.count("\nrun ") == 1 and "write_dump all custom settled.dump" in t
     assert "coefficientRestitution peratomtypepair 2 0.83 0.8 0.8 0.8" in t
     with pytest.raises(ValueError, match="n ="):
         dense_bed(3)
@@ -44,4 +44,8 @@ def test_bed_deck_text(tmp_path):
 def test_tiny_bed_runs_in_liggghts(tmp_path):
     r = run_dense_bed(300, 7, tmp_path, n_settle=3000, n_time=500)
     assert r["time_steps"] == 500 and r["settle_steps"] == 3000
-    assert 0 < r["us_per_particle_step"] < 1e3
+    assert 0 < r["us_per_particle_step"] < 1e3 and r["cpu_us_per_particle_step"] > 0
+    settled = tmp_path / "settle" / "settled.dump"
+    stamp = settled.stat().st_mtime_ns
+    run_dense_bed(300, 7, tmp_path, n_settle=3000, n_time=100)  # same bed: settling reused
+    assert settled.stat().st_mtime_ns == stamp

@@ -27,9 +27,15 @@ def test_restitution(e, tmp_path):
     assert c["passed"], c
 
 
-def test_rolling_cdt(tmp_path):
-    c = cases.rolling_cdt_case(tmp_path)
+@pytest.mark.parametrize("model", ["cdt", "epsd2"])
+def test_rolling_deceleration(model, tmp_path):
+    c = cases.rolling_cdt_case(tmp_path, model=model)
     assert c["passed"], c
+
+
+def test_no_rolling_friction_no_deceleration(tmp_path):
+    c = cases.rolling_cdt_case(tmp_path, model="none")
+    assert not c["passed"] and abs(c["measured"]) < 1e-3 * c["expected"]
 
 
 def _drop_on(tmp_path, use_mesh, rotate=None, mu=0.0, steps=3000, v=(0.0, 0.0, -0.5), x0=(0.0, 0.0)):
