@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[2]
 TINY = str(ROOT / "scenes" / "tiny.yaml")
 
 
-@pytest.mark.parametrize("cmd", ["check", "dem", "cg", "fem", "figures", "report", "run", "verify", "study", "effects", "schema"])
+@pytest.mark.parametrize("cmd", ["check", "dem", "cg", "fem", "figures", "report", "gallery", "run", "verify", "study", "effects", "schema"])
 def test_help_of_every_subcommand(cmd, capsys):
     assert cli.main([cmd, "--help"]) == 0
     assert "usage: rollcomp" in capsys.readouterr().out
