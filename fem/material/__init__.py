@@ -13,13 +13,13 @@ from fem.material.dpc import (ALPHA, CAP, SHEAR, TRANSITION, apex_pressure, cap_
 from fem.material.flow_stress import (flow_direction, flow_surface_axes, flow_surface_residual, rate_invariants,
                                       stress_from_rate, surface_point, yield_stress)
 from fem.material.tables import (RHO0, DPCParameters, DPCTables, MaterialInputError, check_relative_density,
-                                 load_tables, plastic_volumetric_strain)
+                                 dpc_breakpoints, load_tables, plastic_volumetric_strain)
 
 __all__ = [
-    "ALPHA", "CAP", "RHO0", "SHEAR", "TRANSITION", "DPCParameters", "DPCTables", "DieCurve", "MaterialInputError",
+    "ALPHA", "CAP", "DPCParameters", "DPCTables", "DieCurve", "MaterialInputError", "RHO0", "SHEAR", "TRANSITION",
     "apex_pressure", "cap_surface_Fc", "cap_top_B", "check_relative_density", "density_at_axial_stress",
-    "die_compaction_curve", "flow_direction", "flow_surface_axes", "flow_surface_residual", "load_tables",
-    "plastic_volumetric_strain", "rate_invariants", "region", "shear_surface_Fs", "stress_from_rate",
+    "die_compaction_curve", "dpc_breakpoints", "flow_direction", "flow_surface_axes", "flow_surface_residual",
+    "load_tables", "plastic_volumetric_strain", "rate_invariants", "region", "shear_surface_Fs", "stress_from_rate",
     "stress_invariants", "surface_point", "surface_q", "transition_surface_Ft", "transition_tangent_point",
     "yield_function", "yield_stress",
 ]

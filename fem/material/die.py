@@ -42,13 +42,14 @@ class DieCurve(NamedTuple):
 
 def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: float = ALPHA,
                          rate_ratio: float = CONFINED_RATE_RATIO, axial_rate: float | None = None,
-                         eps0: float = 0.0, c_v: float = 0.0) -> DieCurve:
+                         eps0: float = 0.0, c_v: float = 0.0, regularisation: str = "scale") -> DieCurve:
     """Stress state of confined uniaxial compaction at each relative density in ``rho_values`` (see module doc).
 
     ``rate_ratio`` = eps_q / (-eps_v) of the path (2/3 for the die; 0 gives the hydrostatic path, p = Pb).
     Regularised model (to compare an FE column that uses eps0 > 0 or c_v > 0 of
     :func:`fem.material.flow_stress.stress_from_rate`): give the axial strain rate ``axial_rate`` (< 0, 1/s); the
-    stresses become sigma |D| / sqrt(|D|^2 + eps0^2) + c_v B D with |D| = |axial_rate| (die path only)."""
+    stresses become sigma |D| / sqrt(|D|^2 + eps0^2) + c_v B D with |D| = |axial_rate| ("scale"), or use
+    N_reg = sqrt(N^2 + (B eps0)^2) in p = Pa - A^2 eps_v / N, q = B^2 eps_q / N ("support"); die path only."""
     a = _check_alpha(alpha)
     if not (np.isfinite(rate_ratio) and rate_ratio >= 0.0):
         raise MaterialInputError(f"rate_ratio = {rate_ratio!r}: must be finite and >= 0")
@@ -82,8 +83,18 @@ def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: flo
             raise MaterialInputError(f"axial_rate = {axial_rate!r}: must be finite and < 0 (compaction), die path only")
         if not (np.isfinite(eps0) and eps0 >= 0.0 and np.isfinite(c_v) and c_v >= 0.0):
             raise MaterialInputError(f"eps0 = {eps0!r}, c_v = {c_v!r}: both must be finite and >= 0")
-        f = abs(rate) / np.hypot(rate, eps0)
-        s_ax, s_lat = s_ax * f + c_v * c * par.X * abs(rate), s_lat * f
+        B = c * par.X
+        if regularisation == "scale":
+            f = abs(rate) / np.hypot(rate, eps0)
+            s_ax, s_lat = s_ax * f, s_lat * f
+        elif regularisation == "support":
+            e_v, e_q = rate, rate_ratio * abs(rate)
+            Nr = np.sqrt((par.R * par.X * e_v) ** 2 + (B * e_q) ** 2 + (B * eps0) ** 2)
+            p_r, q_r = par.Pa - (par.R * par.X) ** 2 * e_v / Nr, B * B * e_q / Nr
+            s_ax, s_lat = p_r + 2.0 * q_r / 3.0, p_r - q_r / 3.0
+        else:
+            raise MaterialInputError(f"regularisation = {regularisation!r}: allowed 'scale', 'support'")
+        s_ax = s_ax + c_v * B * abs(rate)
         p, q = (s_ax + 2.0 * s_lat) / 3.0, s_ax - s_lat
     return DieCurve(rho, np.log(tables.rho0 / rho), s_ax, s_lat, p, q)
 

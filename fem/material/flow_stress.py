@@ -28,9 +28,13 @@ Both halves in one explicit formula, with A = A_c (eps_v <= 0) or A_s (eps_v > 0
 
 sigma_y is homogeneous of degree 0 in D and undefined at D = 0. Regularisation (rigid zones):
 
-    sigma = sigma_y(D) |D| / sqrt(|D|^2 + eps0^2) + c_v B D,       |D| = sqrt(D:D),
+    "scale"   (default):  sigma = sigma_y(D) |D| / sqrt(|D|^2 + eps0^2) + c_v B D,       |D| = sqrt(D:D)
+    "support":            N -> N_reg = sqrt(N^2 + (B eps0)^2) in the formulas for p and q, + c_v B D
 
 with eps0 (1/s) well below the process rates and an optional Perzyna-like viscous term c_v (s) scaled by B (Pa).
+"scale" shrinks the whole stress to 0 in rigid zones; "support" is the gradient of the convex, smooth potential
+-Pa eps_v + sqrt((A eps_v)^2 + (B eps_q)^2 + (B eps0)^2) (so it stays monotone) and tends to -Pa I at D = 0 (the form
+used by fem/flow/stress.py). Both return sigma_y as eps0 -> 0.
 Units: Pa, 1/s.
 """
 
@@ -137,20 +141,29 @@ def yield_stress(D, rho, params=None, alpha: float = ALPHA) -> np.ndarray:
     return sig
 
 
-def stress_from_rate(D, rho, params=None, eps0: float = 0.0, alpha: float = ALPHA, c_v: float = 0.0) -> np.ndarray:
-    """Regularised stress sigma = sigma_y(D) |D| / sqrt(|D|^2 + eps0^2) + c_v B(rho) D, Pa.
+def stress_from_rate(D, rho, params=None, eps0: float = 0.0, alpha: float = ALPHA, c_v: float = 0.0,
+                     regularisation: str = "scale") -> np.ndarray:
+    """Regularised stress sigma = sigma_y(D) |D| / sqrt(|D|^2 + eps0^2) + c_v B(rho) D, Pa (or "support", see module).
 
     D: strain rate (3, 3) or (..., 3, 3), 1/s; rho: relative density, scalar or broadcastable to D.shape[:-2];
     params: DPCTables (default: packaged MCC PH-102 tables) or precomputed DPCParameters; eps0 >= 0 (1/s);
     alpha: transition parameter of B; c_v >= 0 (s): optional viscous term. eps0 = 0 returns sigma_y (D != 0 needed).
     """
     eps0, c_v = float(eps0), float(c_v)
+    if regularisation not in ("scale", "support"):
+        raise MaterialInputError(f"regularisation = {regularisation!r}: allowed 'scale', 'support'")
     if not (np.isfinite(eps0) and eps0 >= 0.0):
         raise MaterialInputError(f"eps0 = {eps0!r}: the regularising rate must be finite and >= 0 (1/s)")
     if not (np.isfinite(c_v) and c_v >= 0.0):
         raise MaterialInputError(f"c_v = {c_v!r}: the viscous coefficient must be finite and >= 0 (s)")
     eps_v, eps_q, e = rate_invariants(D)
     par = _parameters(rho, params)
+    if regularisation == "support" and eps0 > 0.0:
+        Pa, A_c, A_s, B = flow_surface_axes(par, alpha)
+        A = np.where(eps_v <= 0.0, A_c, A_s)
+        Nr = np.sqrt((A * eps_v) ** 2 + (B * eps_q) ** 2 + (B * eps0) ** 2)
+        out = -(Pa - A * A * eps_v / Nr)[..., None, None] * np.eye(3) + (2.0 * B * B / (3.0 * Nr))[..., None, None] * e
+        return _add_viscous(out, c_v, B, e, eps_v)
     sig, N, B = _sigma_y(eps_v, eps_q, e, par, alpha)
     Dn = np.sqrt(np.einsum("...ij,...ij->...", e, e) + eps_v * eps_v / 3.0)  # |sym D|
     if eps0 == 0.0:
@@ -159,7 +172,10 @@ def stress_from_rate(D, rho, params=None, eps0: float = 0.0, alpha: float = ALPH
         factor = np.ones_like(Dn)
     else:
         factor = Dn / np.sqrt(Dn * Dn + eps0 * eps0)
-    out = sig * factor[..., None, None]
+    return _add_viscous(sig * factor[..., None, None], c_v, B, e, eps_v)
+
+
+def _add_viscous(out, c_v, B, e, eps_v):
     if c_v > 0.0:
         Dsym = e + (eps_v / 3.0)[..., None, None] * np.eye(3)
         out = out + (c_v * B)[..., None, None] * Dsym

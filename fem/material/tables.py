@@ -42,6 +42,7 @@ __all__ = [
     "DPCTables",
     "DPCParameters",
     "load_tables",
+    "dpc_breakpoints",
     "check_relative_density",
     "plastic_volumetric_strain",
 ]
@@ -192,3 +193,12 @@ def load_tables() -> DPCTables:
     for a in arrays.values():
         a.setflags(write=False)
     return DPCTables(**arrays)
+
+
+def dpc_breakpoints(alpha: float = 0.01) -> dict:
+    """Raw DPC breakpoints in SI as a plain dict (for the UFL mirror of fem/flow): rho, d (Pa), beta (rad), R for the
+    linear-in-rho parameters; eps_v, Pb (Pa) for the linear-in-eps_v hardening; rho0; alpha (the transition parameter
+    to use in B). Arrays are copies."""
+    T = load_tables()
+    return {"rho": T.rho_dpc.copy(), "d": T.d.copy(), "beta": T.beta.copy(), "R": T.R.copy(),
+            "eps_v": T.eps_pl.copy(), "Pb": T.Pb.copy(), "rho0": float(T.rho0), "alpha": float(alpha)}

@@ -132,3 +132,41 @@ def test_regularised_die_curve_matches_the_regularised_stress_map():
     np.testing.assert_allclose(c.lateral_stress, -s[:, 0, 0], rtol=1e-12)
     with pytest.raises(MaterialInputError, match="axial_rate"):
         die_compaction_curve(rho, axial_rate=0.1)
+
+
+def test_support_regularisation_is_a_smooth_potential_gradient():
+    rng = np.random.default_rng(5)
+    D = rng.normal(size=(200, 3, 3)) * 0.05
+    D = 0.5 * (D + D.transpose(0, 2, 1))
+    rho, eps0 = 0.62, 0.01
+    sig = stress_from_rate(D, rho, eps0=eps0, regularisation="support")
+    Pa, A_c, A_s, B = (float(v) for v in flow_surface_axes(T.parameters(rho)))
+
+    def phi(Dk):  # -Pa eps_v + sqrt((A eps_v)^2 + (B eps_q)^2 + (B eps0)^2)
+        ev = np.trace(Dk)
+        e = Dk - ev / 3 * np.eye(3)
+        A = A_c if ev <= 0 else A_s
+        return -Pa * ev + math.sqrt((A * ev) ** 2 + B**2 * (2 / 3 * np.sum(e * e) + eps0**2))
+
+    h = 1e-7
+    for k in range(0, 200, 23):  # sigma = d phi / d D by central differences (symmetric perturbations)
+        for i, j in ((0, 0), (1, 2), (2, 2)):
+            E = np.zeros((3, 3))
+            E[i, j] = E[j, i] = 1.0
+            dphi = (phi(D[k] + h * E) - phi(D[k] - h * E)) / (2 * h)
+            assert dphi == pytest.approx(float(np.sum(sig[k] * E)), rel=1e-5, abs=1e-6 * B)
+    np.testing.assert_allclose(stress_from_rate(np.zeros((3, 3)), rho, eps0=eps0, regularisation="support"),
+                               -Pa * np.eye(3), rtol=1e-14)
+    c = die_compaction_curve(np.array([rho]), axial_rate=-0.02, eps0=eps0, regularisation="support")
+    s = stress_from_rate(np.diag([0.0, 0.0, -0.02]), rho, eps0=eps0, regularisation="support")
+    assert c.axial_stress[0] == pytest.approx(-s[2, 2], rel=1e-12)
+    assert c.lateral_stress[0] == pytest.approx(-s[0, 0], rel=1e-12)
+
+
+def test_dpc_breakpoints_dict_for_the_ufl_mirror():
+    from fem.material import dpc_breakpoints
+
+    b = dpc_breakpoints()
+    assert set(b) == {"rho", "d", "beta", "R", "eps_v", "Pb", "rho0", "alpha"}
+    np.testing.assert_array_equal(b["Pb"], T.Pb)
+    assert b["alpha"] == 0.01 and b["rho0"] == 0.30
