@@ -193,11 +193,13 @@ def _prepare(grid: PlaneGrid, snap: dict, reach_w: float):
     if pos.shape != (n, 3) or vel.shape != (n, 3) or rad.shape != (n,):
         raise FieldError(f"inconsistent snapshot shapes: position {pos.shape}, velocity {vel.shape}, "
                          f"mass {mass.shape}, radius {rad.shape}")
-    uvw = grid.to_plane(pos)
-    if not np.all(np.isfinite(uvw[:, 2])):
+    # signed distance from the plane first (cheap), full plane coordinates only for the particles kept
+    w = pos[:, 2] - grid.z_plane if grid.is_z_plane else (pos - np.asarray(grid.origin, float)) @ grid.normal
+    if not np.all(np.isfinite(w)):
         raise FieldError("particle position contains NaN/inf: check the DEM output")
-    keep = np.abs(uvw[:, 2]) <= reach_w
-    out = (uvw[keep], mass[keep], vel[keep], 4.0 / 3.0 * math.pi * rad[keep] ** 3)
+    keep = np.flatnonzero(np.abs(w) <= reach_w)
+    uvw = grid.to_plane(pos[keep])
+    out = (uvw, mass[keep], vel[keep], 4.0 / 3.0 * math.pi * rad[keep] ** 3)
     for name, a in zip(("position", "mass", "velocity", "radius"), out):
         if not np.all(np.isfinite(a)):
             raise FieldError(f"particle {name} contains NaN/inf near the plane: check the DEM output")
