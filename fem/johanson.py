@@ -37,6 +37,7 @@ Roll separating force and torque per roll (nip region, Johanson's force and torq
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -76,6 +77,15 @@ def _check(name, value, lo=None, hi=None, lo_open=True, hi_open=True):
         rng = f"{'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}"
         raise JohansonInputError(f"{name} = {value!r}: must be finite and in {rng}")
     return v
+
+
+@lru_cache(maxsize=8)
+def _gauss(n: int):
+    """Gauss-Legendre nodes and weights on [-1, 1] (cached: numpy recomputes them on every call)."""
+    x, w = np.polynomial.legendre.leggauss(int(n))
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
 
 
 def _geometry(D_roll, S):
@@ -162,7 +172,7 @@ def slip_pressure(theta, theta_feed: float, sigma_feed: float, delta: float, phi
     th = np.asarray(theta, float)
     if np.any((th < 0.0) | (th > theta_feed)):
         raise JohansonInputError("theta must lie in [0, theta_feed]")
-    x, w = np.polynomial.legendre.leggauss(int(n_gauss))
+    x, w = _gauss(int(n_gauss))
     half = 0.5 * (theta_feed - th)
     t = 0.5 * (theta_feed + th)[..., None] + half[..., None] * x
     integrand = 0.5 * D * np.cos(t) * slip_gradient(t, delta, phi_w, D_roll, S)
@@ -175,7 +185,7 @@ def roll_force_torque(alpha: float, sigma_alpha: float, K: float, D_roll: float,
     D, _ = _geometry(D_roll, S)
     W = _check("W", W, 0.0, None)
     alpha = _check("alpha", alpha, 0.0, 0.5 * np.pi)
-    x, w = np.polynomial.legendre.leggauss(int(n_gauss))
+    x, w = _gauss(int(n_gauss))
     t = 0.5 * alpha * (x + 1.0)
     sig = nip_pressure(t, alpha, sigma_alpha, K, D_roll, S)
     F = W * 0.5 * D * 0.5 * alpha * float(np.sum(w * sig * np.cos(t)))
@@ -279,7 +289,7 @@ def johanson_inputs_from_dpc(rho_lo: float = 0.30, rho_hi: float = 0.80, mu_wall
 
 def johanson_for_dpc(D_roll: float, S: float, W: float, feed_pressure: float, rho_feed: float = 0.30,
                      mu_wall: float = 0.4, params=None, K_method: str = "lsq", anchor: str = "die",
-                     n_iter: int = 60, tol: float = 1e-9):
+                     n_iter: int = 100, tol: float = 1e-10):
     """Johanson prediction for the DPC powder ("the same powder" as the FEM), self-consistent in density.
 
     - rho_alpha (density at the nip angle): the die-curve density at the feed pressure, or rho_feed if the feed
@@ -287,7 +297,7 @@ def johanson_for_dpc(D_roll: float, S: float, W: float, feed_pressure: float, rh
     - anchor "die": sigma_alpha = die-curve axial stress at rho_alpha (the powder starts to compact at the nip angle,
       so it is at yield); anchor "feed": sigma_alpha = feed_pressure (classic use of the theory).
     - K is fitted on the die curve over [rho_alpha, rho_gap]; rho_gap = rho_alpha g(alpha)/g(0) (:func:`nip_density`
-      at theta = 0) depends on K through the nip angle: damped fixed-point iteration. K_method "lsq": least-squares
+      at theta = 0) depends on K through the nip angle: fixed point found with Brent's method. K_method "lsq": least-squares
       log-log slope (:func:`K_from_die_curve`); "secant": ln(sigma(rho_gap)/sigma(rho_alpha)) / ln(rho_gap/rho_alpha),
       which makes the power law pass through both ends of the die curve.
     Returns (JohansonResult, info); info holds K, delta, phi_w, rho_alpha, rho_gap and ``sigma_die_gap``, the die-curve
@@ -308,19 +318,24 @@ def johanson_for_dpc(D_roll: float, S: float, W: float, feed_pressure: float, rh
     rho_alpha = rho_feed if feed_pressure <= die(rho_feed) else float(
         density_at_axial_stress(feed_pressure, tables, rho_range=(rho_feed, 0.99)))
     sigma_alpha = die(rho_alpha) if anchor == "die" else feed_pressure
-    rho_hi = min(2.0 * rho_alpha, 0.99)
-    for _ in range(int(n_iter)):
+    def solve(rho_hi):
         inp = johanson_inputs_from_dpc(rho_alpha, rho_hi, mu_wall, tables)
         if K_method == "secant":
             inp["K"] = float(np.log(die(rho_hi) / die(rho_alpha)) / np.log(rho_hi / rho_alpha))
         res = johanson_rolling(inp["K"], inp["delta"], inp["phi_w"], D_roll, S, W, sigma_alpha)
-        rho_gap = min(float(nip_density(0.0, res.nip_angle, rho_alpha, D_roll, S)), 0.99)
-        if abs(rho_gap - rho_hi) <= tol:
-            break
-        rho_hi = 0.5 * (rho_hi + rho_gap)
+        return inp, res, float(nip_density(0.0, res.nip_angle, rho_alpha, D_roll, S))
+
+    # fixed point rho_gap(rho_hi) = rho_hi, solved with Brent's method on [1.001 rho_alpha, 0.99]
+    lo, hi = 1.001 * rho_alpha, 0.99
+    if solve(hi)[2] >= hi:
+        inp, res, _ = solve(hi)
+        rho_gap = hi
     else:
-        raise JohansonInputError(f"johanson_for_dpc: K range did not converge in {n_iter} iterations "
-                                 f"(rho_gap {rho_gap:.6g} vs {rho_hi:.6g})")
+        g = lambda r: solve(r)[2] - r  # noqa: E731
+        if g(lo) <= 0.0:
+            raise JohansonInputError(f"johanson_for_dpc: no density increase through the nip (rho_alpha = {rho_alpha})")
+        rho_gap = brentq(g, lo, hi, xtol=tol, rtol=1e-12, maxiter=int(n_iter))
+        inp, res, _ = solve(rho_gap)
     info = dict(inp, K_method=K_method, anchor=anchor, rho_alpha=rho_alpha, rho_gap=rho_gap, sigma_alpha=sigma_alpha,
                 sigma_die_gap=die(rho_gap), gap_density_clamped=bool(rho_gap >= 0.99))
     return res, info

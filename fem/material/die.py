@@ -25,7 +25,7 @@ import numpy as np
 from fem.material.dpc import ALPHA, _check_alpha, cap_surface_Fc
 from fem.material.tables import DPCTables, MaterialInputError, check_relative_density, load_tables
 
-__all__ = ["DieCurve", "die_compaction_curve", "density_at_axial_stress", "CONFINED_RATE_RATIO"]
+__all__ = ["DieCurve", "die_compaction_curve", "density_at_axial_stress", "compare_die_curve", "CONFINED_RATE_RATIO"]
 
 CONFINED_RATE_RATIO = 2.0 / 3.0
 """eps_q / (-eps_v) for confined uniaxial compression."""
@@ -120,3 +120,26 @@ def density_at_axial_stress(axial_stress, params: DPCTables | None = None, alpha
         below = die_compaction_curve(mid, params, alpha).axial_stress < s
         lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
     return 0.5 * (lo + hi)
+
+
+def compare_die_curve(rho, axial_stress, params: DPCTables | None = None, alpha: float = ALPHA, **regularised) -> dict:
+    """Compare a computed (e.g. FE single-column) density-stress curve with the reference.
+
+    rho, axial_stress: matching arrays (compressive axial stress, Pa). ``regularised``: axial_rate, eps0, c_v,
+    regularisation as in :func:`die_compaction_curve`. Returns the max relative stress error at the given densities
+    (``max_rel_stress_error``), the max relative density error at the given stresses on the rate-independent curve
+    (``max_rel_density_error``, only for stresses inside the curve over [0.30, 0.99]) and the worst density."""
+    rho = check_relative_density(rho)
+    s = np.asarray(axial_stress, float)
+    if s.shape != rho.shape or not np.all(np.isfinite(s)):
+        raise MaterialInputError(f"axial_stress must be finite with the shape of rho {rho.shape}, got {s.shape}")
+    ref = die_compaction_curve(rho, params, alpha, **regularised).axial_stress
+    err_s = np.abs(s / ref - 1.0)
+    k = int(np.argmax(err_s))
+    out = {"max_rel_stress_error": float(err_s[k]), "worst_rho": float(rho[k]), "n": int(rho.size)}
+    lo, hi = die_compaction_curve(np.array([0.30, 0.99]), params, alpha).axial_stress
+    inside = (s >= lo) & (s <= hi)
+    if np.any(inside) and not regularised:
+        r_ref = density_at_axial_stress(s[inside], params, alpha)
+        out["max_rel_density_error"] = float(np.max(np.abs(rho[inside] / r_ref - 1.0)))
+    return out

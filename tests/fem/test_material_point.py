@@ -170,3 +170,15 @@ def test_dpc_breakpoints_dict_for_the_ufl_mirror():
     assert set(b) == {"rho", "d", "beta", "R", "eps_v", "Pb", "rho0", "alpha"}
     np.testing.assert_array_equal(b["Pb"], T.Pb)
     assert b["alpha"] == 0.01 and b["rho0"] == 0.30
+
+
+def test_compare_die_curve_detects_a_one_percent_offset():
+    from fem.material import compare_die_curve
+
+    rho = np.linspace(0.35, 0.9, 12)
+    exact = die_compaction_curve(rho).axial_stress
+    assert compare_die_curve(rho, exact)["max_rel_stress_error"] < 1e-12
+    r = compare_die_curve(rho, 1.01 * exact)
+    assert r["max_rel_stress_error"] == pytest.approx(0.01, rel=1e-9)
+    # a 1 % stress offset is a density offset of about 1/K_local (K ~ 3-6)
+    assert 0.001 < r["max_rel_density_error"] < 0.005
