@@ -19,7 +19,8 @@ __all__ = [
     "ALPHA", "CAP", "DPCParameters", "DPCTables", "DieCurve", "MaterialInputError", "RHO0", "SHEAR", "TRANSITION",
     "apex_pressure", "cap_surface_Fc", "cap_top_B", "check_relative_density", "compare_die_curve",
     "density_at_axial_stress", "die_compaction_curve", "dpc_breakpoints", "flow_direction", "flow_surface_axes",
-    "flow_surface_residual", "load_tables", "plastic_volumetric_strain", "rate_invariants", "region", "shear_surface_Fs", "stress_from_rate",
+    "flow_surface_residual", "load_tables", "plastic_volumetric_strain", "rate_invariants", "region",
+    "shear_surface_Fs", "stress_from_rate",
     "stress_invariants", "surface_point", "surface_q", "transition_surface_Ft", "transition_tangent_point",
     "yield_function", "yield_stress",
 ]
