@@ -116,7 +116,7 @@ def test_roll_surface_speed_and_symmetry():
     assert wall_max_surface_speed(W, 0, 1.0) >= omR * 0.05
     ov, nn, vw, kk = _out()
     # a particle in the gap below the roll (roll bottom at y = 1.8 mm, centre at y = 1.0 mm, r = 0.9 mm):
-    # overlap 0.1 mm, normal −y, surface velocity ω_R e_x × (x − c) = (0, 0, +ω_R R) at the lowest point
+    # overlap 0.1 mm, normal −y, surface velocity ω_R e_x × (x − c) = ω_R e_x × (−R e_y) = −ω_R R e_z at the lowest point
     n = wall_contacts(W, 0, 1.0, 0.0, 0.0010, 0.21, 0.0009, ov, nn, vw, kk)
     assert n == 1 and ov[0] == pytest.approx(1e-4) and np.allclose(nn[0], [0, -1, 0])
-    assert np.allclose(vw[0], [0.0, 0.0, omR * 0.05])
+    assert np.allclose(vw[0], [0.0, 0.0, -omR * 0.05])
