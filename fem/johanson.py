@@ -299,7 +299,8 @@ def johanson_for_dpc(D_roll: float, S: float, W: float, feed_pressure: float, rh
     - K is fitted on the die curve over [rho_alpha, rho_gap]; rho_gap = rho_alpha g(alpha)/g(0) (:func:`nip_density`
       at theta = 0) depends on K through the nip angle: fixed point found with Brent's method.
       K_method "lsq": least-squares log-log slope (:func:`K_from_die_curve`);
-      "secant": ln(sigma(rho_gap)/sigma(rho_alpha)) / ln(rho_gap/rho_alpha), which makes the power law pass through both ends of the die curve.
+      "secant": ln(sigma(rho_gap)/sigma(rho_alpha)) / ln(rho_gap/rho_alpha), which makes the power law pass
+      through both ends of the die curve.
     Returns (JohansonResult, info); info holds K, delta, phi_w, rho_alpha, rho_gap and ``sigma_die_gap``, the die-curve
     axial stress at rho_gap (the peak pressure the DPC itself gives at Johanson's gap density). rho_gap is capped at
     0.99 (``gap_density_clamped``): Johanson's no-slip density ratio then exceeds full density and the prediction is
