@@ -143,7 +143,7 @@ def _window(settings, plane_times, thr):
     if thr is not None and "phase" in thr and np.any(thr["phase"] == 3):
         tg = thr["times"][thr["phase"] == 3]
         dtt = float(np.median(np.diff(thr["times"]))) if thr["times"].size > 1 else 0.0
-        start = tg[0] - dtt * (1 - 1e-6)
+        start = tg[0] - dtt * (1 + 1e-6)  # the interval ending at tg[0] starts one output step earlier
     else:
         start = plane_times[-1] + dt - N * T
     cand = plane_times[plane_times >= start - 1e-9 * T]
