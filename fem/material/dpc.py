@@ -112,10 +112,20 @@ def region(p, par: DPCParameters, alpha: float = ALPHA) -> np.ndarray:
 
 
 def yield_function(p, q, par: DPCParameters, alpha: float = ALPHA) -> np.ndarray:
-    """Composite yield function: Fs, Ft or Fc of the active region (Pa); < 0 inside, 0 on the surface."""
-    reg = region(p, par, alpha)
-    return np.where(reg == CAP, cap_surface_Fc(p, q, par, alpha),
-                    np.where(reg == TRANSITION, transition_surface_Ft(p, q, par, alpha), shear_surface_Fs(p, q, par)))
+    """Composite yield function (Pa): < 0 inside, 0 on the surface, > 0 outside.
+
+    Fs for p < p_t, Fc for p >= Pa; in the transition band p_t <= p < Pa, Ft (eq. 3.5) where q lies above the
+    circle's centre height q_c = (1 - alpha/cos beta) X, and below it (where Ft would measure the distance to the far
+    side of the small circle and be positive although the point is inside) the continuous extension
+    Ft(p, q_c) + (q - q_c) < 0. The three pieces have different scales off the surface (|grad Fs| = 1/cos beta,
+    |grad Ft| = 1), so use the value for its sign and zero set, the gradients of the active piece for directions."""
+    a = _check_alpha(alpha)
+    p, q = np.asarray(p, float), np.asarray(q, float)
+    reg = region(p, par, a)
+    qc = (1.0 - a / np.cos(par.beta)) * par.X
+    ft = np.where(q > qc, transition_surface_Ft(p, q, par, a), np.abs(p - par.Pa) - a * par.X + (q - qc))
+    return np.where(reg == CAP, cap_surface_Fc(p, q, par, a),
+                    np.where(reg == TRANSITION, ft, shear_surface_Fs(p, q, par)))
 
 
 def surface_q(p, par: DPCParameters, alpha: float = ALPHA) -> np.ndarray:

@@ -182,3 +182,18 @@ def test_compare_die_curve_detects_a_one_percent_offset():
     assert r["max_rel_stress_error"] == pytest.approx(0.01, rel=1e-9)
     # a 1 % stress offset is a density offset of about 1/K_local (K ~ 3-6)
     assert 0.001 < r["max_rel_density_error"] < 0.005
+
+
+def test_yield_function_sign_inside_every_band():
+    """Points strictly inside the DPC region are negative in every pressure band, also below the small transition
+    circle (p_t <= p < Pa, q small), and points outside are positive."""
+    for rho in (0.3, 0.6, 0.9):
+        par = T.parameters(rho)
+        p = np.linspace(float(apex_pressure(par)) * 0.999, float(par.Pb) * 0.999, 4001)
+        qs = surface_q(p, par)
+        assert np.all(yield_function(p, 0.5 * qs, par) < 0)
+        assert np.all(yield_function(p, 0.999 * qs, par) < 0)
+        assert np.all(yield_function(p, 1.001 * qs + 1e-6 * float(par.X), par) > 0)
+        p_t, _ = transition_tangent_point(par)
+        band = np.linspace(float(p_t), float(par.Pa), 50, endpoint=False)
+        assert np.all(yield_function(band, 0.0 * band, par) < 0)
