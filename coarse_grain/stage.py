@@ -28,7 +28,8 @@ from .kernels import KERNELS
 from .phase import RULES, phase_average
 from .profiles import write_profiles
 
-__all__ = ["CGSettings", "SettingsError", "settings_from_scene", "run", "run_files", "inlet_fields_from_snapshots"]
+__all__ = ["CGSettings", "SettingsError", "settings_from_scene", "run", "run_files", "run_dumps", "crossing_throughput",
+           "inlet_fields_from_snapshots"]
 
 
 class SettingsError(ValueError):
@@ -62,6 +63,7 @@ class CGSettings:
     profile_slice: float = 0.002             # m, axial slice width (chapter 2: 2 mm)
     axis_xy: tuple = (0.0, 0.0)              # m, screw axis
     throughput_smooth: float | None = None   # s, moving average of V̇ before eq. 3.9 (default T_S)
+    t_start: float | None = None             # s, start of the phase-average window (default: see _window)
     extra: dict = field(default_factory=dict)
 
     @property
@@ -137,10 +139,13 @@ def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | 
 
 
 def _window(settings, plane_times, thr):
-    """(t_ref, t_end) of the phase average: gathering phase if labelled, else the last N periods."""
+    """(t_ref, t_end) of the phase average: ``t_start`` if set, else the gathering phase of throughput.h5 if
+    labelled, else the last N periods of the record."""
     T, N = settings.period, settings.n_periods
     dt = float(np.median(np.diff(plane_times))) if plane_times.size > 1 else 0.0
-    if thr is not None and "phase" in thr and np.any(thr["phase"] == 3):
+    if settings.t_start is not None:
+        start = float(settings.t_start)
+    elif thr is not None and "phase" in thr and np.any(thr["phase"] == 3):
         tg = thr["times"][thr["phase"] == 3]
         dtt = float(np.median(np.diff(thr["times"]))) if thr["times"].size > 1 else 0.0
         start = tg[0] - dtt * (1 + 1e-6)  # the interval ending at tg[0] starts one output step earlier
@@ -153,107 +158,187 @@ def _window(settings, plane_times, thr):
     return t_ref, t_ref + N * T
 
 
+class _H5Source:
+    """Particle series of an open particles.h5: ``plane`` (every output step) and ``full`` (coarse)."""
+
+    def __init__(self, pf):
+        from .inputs import particles_series
+        self._pf, self._series = pf, particles_series
+        self.plane_name = "plane" if "plane" in pf.groups else "full"
+        self.full_name = "full" if "full" in pf.groups else self.plane_name
+        self.plane_times = pf.groups[self.plane_name].times
+        self.full_times = pf.groups[self.full_name].times
+
+    def plane(self, t0, t1):
+        return self._series(self._pf, self.plane_name, t0, t1)
+
+    def full(self, t0, t1):
+        return self._series(self._pf, self.full_name, t0, t1)
+
+    def plane_snapshot(self, i):
+        return self._pf.groups[self.plane_name].snapshot(i)
+
+
+class _FramesSource:
+    """An in-memory list of (t, columns) frames (LIGGGHTS dumps): every frame serves both series."""
+
+    def __init__(self, frames):
+        self.frames = list(frames)
+        if not self.frames:
+            raise SettingsError("no particle frames to coarse-grain")
+        self.plane_name = self.full_name = "frames"
+        self.plane_times = self.full_times = np.array([t for t, _ in self.frames])
+
+    def plane(self, t0, t1):
+        return ((t, c) for t, c in self.frames if t0 <= t <= t1)
+
+    full = plane
+
+    def plane_snapshot(self, i):
+        return self.frames[i][1]
+
+
+def crossing_throughput(frames, planes_z) -> dict:
+    """V̇(z;t) (m³/s) from consecutive frames: the signed volume of particles (matched by ``ids``) whose z passed
+    a plane (z_prev < z_p ≤ z_next counts +, the reverse −) during the interval, divided by its length; the
+    throughput.h5 definition, for inputs (LIGGGHTS dumps) that come without one."""
+    zp = np.asarray(planes_z, float)
+    T, Q = [], []
+    prev = None
+    for t, c in frames:
+        if "ids" not in c:
+            raise SettingsError("frames need an 'id' column to count plane crossings")
+        cur = (float(t), np.asarray(c["ids"]), np.asarray(c["position"], float)[:, 2],
+               4.0 / 3.0 * math.pi * np.asarray(c["radius"], float) ** 3)
+        if prev is not None:
+            _, ia, ib = np.intersect1d(prev[1], cur[1], return_indices=True)
+            za, zb, vol = prev[2][ia], cur[2][ib], cur[3][ib]
+            up = (za[:, None] < zp) & (zb[:, None] >= zp)
+            down = (za[:, None] >= zp) & (zb[:, None] < zp)
+            Q.append(((up.astype(float) - down) * vol[:, None]).sum(axis=0) / (cur[0] - prev[0]))
+            T.append(cur[0])
+        prev = cur
+    if not T:
+        raise SettingsError("need at least 2 frames to count plane crossings")
+    return {"times": np.asarray(T), "plane_z": zp, "volume_rate": np.asarray(Q)}
+
+
 def run_files(settings: CGSettings, outdir, particles_path, throughput_path=None, scene_text: str = "") -> dict:
     """The stage on explicit files (``run`` resolves them from the scene); returns the metrics dict."""
-    from pipeline.contracts.inlet_fields import write_inlet_fields
     from pipeline.contracts.particles import read_particles
     from pipeline.contracts.throughput import read_throughput
 
-    from .inputs import particles_series
+    settings.validate()
+    thr = read_throughput(throughput_path) if throughput_path and Path(throughput_path).exists() else None
+    with read_particles(particles_path) as pf:
+        return _run_core(settings, outdir, _H5Source(pf), thr, scene_text)
+
+
+def run_dumps(settings: CGSettings, outdir, pattern, timestep_size: float, time_offset: float = 0.0,
+              scene_text: str = "") -> dict:
+    """The stage on LIGGGHTS ``dump custom`` files matching the glob ``pattern`` (see ``coarse_grain.inputs``);
+    the throughput at the monitoring planes (``diagnostic_planes`` and the CG plane) is counted from the frames."""
+    from .inputs import liggghts_series
+
+    settings.validate()
+    src = _FramesSource(liggghts_series(pattern, timestep_size, time_offset))
+    planes = sorted(set(settings.diagnostic_planes) | {settings.plane_z})
+    thr = crossing_throughput(src.frames, planes)
+    return _run_core(settings, outdir, src, thr, scene_text)
+
+
+def _run_core(settings: CGSettings, outdir, src, thr, scene_text: str) -> dict:
+    from pipeline.contracts.inlet_fields import write_inlet_fields
 
     t0 = time.perf_counter()
-    settings.validate()
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    thr = read_throughput(throughput_path) if throughput_path and Path(throughput_path).exists() else None
     metrics: dict = {"settings": {k: v for k, v in asdict(settings).items() if k != "extra"}}
-    with read_particles(particles_path) as pf:
-        series = "plane" if "plane" in pf.groups else "full"
-        ptimes = pf.groups[series].times
-        t_ref, t_end = _window(settings, ptimes, thr)
-        eps = 1e-9 * settings.period
-        fields, snaps, pa = inlet_fields_from_snapshots(
-            settings, particles_series(pf, series, t_ref - eps, t_end - eps), t_ref=t_ref)
-        write_inlet_fields(outdir / "inlet_fields.h5", fields, scene_text)
-        g = settings.grid()
-        prof: dict = {}
+    series = src.plane_name
+    ptimes = src.plane_times
+    t_ref, t_end = _window(settings, ptimes, thr)
+    eps = 1e-9 * settings.period
+    fields, snaps, pa = inlet_fields_from_snapshots(settings, src.plane(t_ref - eps, t_end - eps), t_ref=t_ref)
+    write_inlet_fields(outdir / "inlet_fields.h5", fields, scene_text)
+    g = settings.grid()
+    prof: dict = {}
 
-        # flux consistency: time mean of ∫∫ p̄_z dA against ρ_P V̇ at the CG plane
-        flux_t = snaps.momentum_density[..., 2].sum(axis=(1, 2)) * g.dx * g.dy
-        root_attrs = {"z_plane": g.z_plane, "period": settings.period, "width": settings.width,
-                      "rotation": settings.rotation, "rotation_sign": rotation_sign(settings.rotation),
-                      "flux_cg": float(flux_t.mean())}
-        metrics.update({"series": series, "n_snapshots": int(snaps.times.size), "t_ref": t_ref, "t_end": t_end,
-                        "phase_bins": int(pa.phase_times.size), "n_periods": pa.n_periods,
-                        "valid_fraction": float(fields.mask.mean()), "flux_cg_kg_s": float(flux_t.mean())})
+    # flux consistency: time mean of ∫∫ p̄_z dA against ρ_P V̇ at the CG plane
+    flux_t = snaps.momentum_density[..., 2].sum(axis=(1, 2)) * g.dx * g.dy
+    root_attrs = {"z_plane": g.z_plane, "period": settings.period, "width": settings.width,
+                  "rotation": settings.rotation, "rotation_sign": rotation_sign(settings.rotation),
+                  "flux_cg": float(flux_t.mean())}
+    metrics.update({"series": series, "n_snapshots": int(snaps.times.size), "t_ref": t_ref, "t_end": t_end,
+                    "phase_bins": int(pa.phase_times.size), "n_periods": pa.n_periods,
+                    "valid_fraction": float(fields.mask.mean()), "flux_cg_kg_s": float(flux_t.mean())})
 
-        if thr is not None:
-            smooth = settings.throughput_smooth if settings.throughput_smooth is not None else settings.period
-            if "phase" in thr and np.any(np.isin(thr["phase"], (2, 3))):
-                ts = thr["times"][np.isin(thr["phase"], (2, 3))]
-                win = (float(ts[0]), float(ts[-1]))
-            else:
-                win = (t_ref, t_end)
-            dev = throughput_deviation(thr["times"], thr["volume_rate"], win, smooth, thr["plane_z"])
-            prof["throughput"] = {"times": thr["times"], "plane_z": thr["plane_z"], "rate": dev["rate"],
-                                  "deviation": dev["deviation"], "steady": dev["steady"],
-                                  "attrs": {"window_start": win[0], "window_end": win[1], "smooth": smooth}}
-            j = int(np.argmin(np.abs(thr["plane_z"] - g.z_plane)))
-            if abs(thr["plane_z"][j] - g.z_plane) < 1e-6:
-                sel = (thr["times"] > t_ref) & (thr["times"] <= t_end)
-                if sel.any():
-                    cross = float(settings.particle_density * thr["volume_rate"][sel, j].mean())
-                    root_attrs["flux_crossings"] = cross
-                    metrics["flux_crossings_kg_s"] = cross
-                    if cross != 0:
-                        root_attrs["flux_ratio"] = float(flux_t.mean() / cross)
-                        metrics["flux_ratio"] = root_attrs["flux_ratio"]
-            metrics["throughput_steady_m3_s"] = dev["steady"].tolist()
+    if thr is not None:
+        smooth = settings.throughput_smooth if settings.throughput_smooth is not None else settings.period
+        if "phase" in thr and np.any(np.isin(thr["phase"], (2, 3))):
+            ts = thr["times"][np.isin(thr["phase"], (2, 3))]
+            win = (float(ts[0]), float(ts[-1]))
+        else:
+            win = (t_ref, t_end)
+        dev = throughput_deviation(thr["times"], thr["volume_rate"], win, smooth, thr["plane_z"])
+        prof["throughput"] = {"times": thr["times"], "plane_z": thr["plane_z"], "rate": dev["rate"],
+                              "deviation": dev["deviation"], "steady": dev["steady"],
+                              "attrs": {"window_start": win[0], "window_end": win[1], "smooth": smooth}}
+        j = int(np.argmin(np.abs(thr["plane_z"] - g.z_plane)))
+        if abs(thr["plane_z"][j] - g.z_plane) < 1e-6:
+            sel = (thr["times"] > t_ref) & (thr["times"] <= t_end)
+            if sel.any():
+                cross = float(settings.particle_density * thr["volume_rate"][sel, j].mean())
+                root_attrs["flux_crossings"] = cross
+                metrics["flux_crossings_kg_s"] = cross
+                if cross != 0:
+                    root_attrs["flux_ratio"] = float(flux_t.mean() / cross)
+                    metrics["flux_ratio"] = root_attrs["flux_ratio"]
+        metrics["throughput_steady_m3_s"] = dev["steady"].tolist()
 
-        # cylindrical profiles along z from the full snapshots of the window
-        full_series = "full" if "full" in pf.groups else series
-        lo, hi = settings.profile_z
-        nb = max(1, int(round((hi - lo) / settings.profile_slice)))
-        fsnaps = list(particles_series(pf, full_series, t_ref - eps, t_end - eps))
-        if not fsnaps:  # coarse full interval: use what lies closest to the window
-            ft = pf.groups[full_series].times
-            fsnaps = list(particles_series(pf, full_series, float(ft[-1]), float(ft[-1])))
-        cyl = cylindrical_profiles(fsnaps, np.linspace(lo, hi, nb + 1), axis_xy=settings.axis_xy,
-                                   rotation=settings.rotation)
-        prof["cylindrical"] = {k: cyl[k] for k in ("z_edges", "z", "v_r", "v_phi", "v_z", "mass", "valid")}
-        prof["cylindrical"]["attrs"] = {"n_snapshots": cyl["n_snapshots"], "series": full_series}
-        del fsnaps
+    # cylindrical profiles along z from the full snapshots of the window
+    full_series = src.full_name
+    lo, hi = settings.profile_z
+    nb = max(1, int(round((hi - lo) / settings.profile_slice)))
+    fsnaps = list(src.full(t_ref - eps, t_end - eps))
+    if not fsnaps:  # coarse full interval: use the last full snapshot
+        ft = src.full_times
+        fsnaps = list(src.full(float(ft[-1]), float(ft[-1])))
+    cyl = cylindrical_profiles(fsnaps, np.linspace(lo, hi, nb + 1), axis_xy=settings.axis_xy,
+                               rotation=settings.rotation)
+    prof["cylindrical"] = {k: cyl[k] for k in ("z_edges", "z", "v_r", "v_phi", "v_z", "mass", "valid")}
+    prof["cylindrical"]["attrs"] = {"n_snapshots": cyl["n_snapshots"], "series": full_series}
+    del fsnaps
 
-        # v(t) on the diagnostic planes
-        ts = plane_time_series(particles_series(pf, series, t_ref - eps, t_end - eps), settings.diagnostic_planes,
-                               settings.width)
-        npl = len(settings.diagnostic_planes)
-        per, freq, dphi = np.zeros(npl), np.zeros(npl), np.zeros(npl)
-        valid = np.all(ts["count"] > 0, axis=0)
-        for k in range(npl):
-            if valid[k] and ts["times"].size >= 8:
-                d = dominant_period(ts["times"], ts["velocity"][:, k, 0], ts["velocity"][:, k, 1])
-                per[k], freq[k], dphi[k] = d["period"], d["frequency"], d["phase_difference"]
-            else:
-                valid[k] = False
-        prof["planes"] = {"z": ts["planes_z"], "times": ts["times"], "velocity": ts["velocity"], "mass": ts["mass"],
-                          "count": ts["count"], "period": per, "frequency": freq, "phase_difference": dphi,
-                          "valid": valid, "attrs": {"half_width": ts["half_width"]}}
-        metrics["plane_period_s"] = per.tolist()
-        metrics["plane_phase_difference_rad"] = dphi.tolist()
+    # v(t) on the diagnostic planes
+    ts = plane_time_series(src.plane(t_ref - eps, t_end - eps), settings.diagnostic_planes,
+                           settings.width)
+    npl = len(settings.diagnostic_planes)
+    per, freq, dphi = np.zeros(npl), np.zeros(npl), np.zeros(npl)
+    valid = np.all(ts["count"] > 0, axis=0)
+    for k in range(npl):
+        if valid[k] and ts["times"].size >= 8:
+            d = dominant_period(ts["times"], ts["velocity"][:, k, 0], ts["velocity"][:, k, 1])
+            per[k], freq[k], dphi[k] = d["period"], d["frequency"], d["phase_difference"]
+        else:
+            valid[k] = False
+    prof["planes"] = {"z": ts["planes_z"], "times": ts["times"], "velocity": ts["velocity"], "mass": ts["mass"],
+                      "count": ts["count"], "period": per, "frequency": freq, "phase_difference": dphi,
+                      "valid": valid, "attrs": {"half_width": ts["half_width"]}}
+    metrics["plane_period_s"] = per.tolist()
+    metrics["plane_phase_difference_rad"] = dphi.tolist()
 
-        # one snapshot for fig. 3.7: the plane snapshot nearest the middle of the window
-        i = int(np.argmin(np.abs(snaps.times - 0.5 * (t_ref + t_end))))
-        vel_i, mask_i = snaps.velocity(settings.mask_density)
-        gi = int(np.argmin(np.abs(ptimes - snaps.times[i])))
-        raw = pf.groups[series].snapshot(gi)  # one snapshot, the public accessor
-        near = np.abs(np.asarray(raw["position"], float)[:, 2] - g.z_plane) <= settings.width
-        prof["snapshot"] = {"x": g.x, "y": g.y, "mass_density": snaps.mass_density[i], "velocity": vel_i[i],
-                            "mask": mask_i[i], "particle_position": np.asarray(raw["position"], float)[near],
-                            "particle_velocity": np.asarray(raw["velocity"], float)[near],
-                            "particle_radius": np.asarray(raw["radius"], float)[near],
-                            "attrs": {"time": float(snaps.times[i]), "grid_length": settings.grid_length,
-                                      "chamber_width": settings.chamber_width or 0.0}}
+    # one snapshot for fig. 3.7: the plane snapshot nearest the middle of the window
+    i = int(np.argmin(np.abs(snaps.times - 0.5 * (t_ref + t_end))))
+    vel_i, mask_i = snaps.velocity(settings.mask_density)
+    gi = int(np.argmin(np.abs(ptimes - snaps.times[i])))
+    raw = src.plane_snapshot(gi)
+    near = np.abs(np.asarray(raw["position"], float)[:, 2] - g.z_plane) <= settings.width
+    prof["snapshot"] = {"x": g.x, "y": g.y, "mass_density": snaps.mass_density[i], "velocity": vel_i[i],
+                        "mask": mask_i[i], "particle_position": np.asarray(raw["position"], float)[near],
+                        "particle_velocity": np.asarray(raw["velocity"], float)[near],
+                        "particle_radius": np.asarray(raw["radius"], float)[near],
+                        "attrs": {"time": float(snaps.times[i]), "grid_length": settings.grid_length,
+                                  "chamber_width": settings.chamber_width or 0.0}}
     write_profiles(outdir / "profiles.h5", prof, scene_text, root_attrs)
     metrics["wall_time_s"] = time.perf_counter() - t0
     return metrics
