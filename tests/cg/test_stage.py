@@ -64,3 +64,32 @@ def test_settings_validation_names_the_setting():
         CGSettings(kernel="cubic").validate()
     with pytest.raises(ValueError, match="eq. 3.10"):
         CGSettings(width=1e-3).validate()
+
+
+@pytest.mark.parametrize("name", ["b050h_paper", "b050h_quick", "tiny"])
+def test_settings_from_shipped_scenes(name):
+    from pathlib import Path
+
+    from coarse_grain.stage import settings_from_scene
+    from pipeline.scene import load_scene
+
+    root = Path(__file__).resolve().parents[2]
+    scene = load_scene(root / "scenes" / f"{name}.yaml")
+    s = settings_from_scene(scene)
+    assert s.width == pytest.approx(scene.cg.width_factor * scene.particles.radius)
+    assert s.period == pytest.approx(60.0 / scene.device.screw.omega_rpm)
+    assert s.plane_z == pytest.approx(scene.cg.plane_z or scene.device.planes.z1)
+    assert s.mask_density == pytest.approx(scene.cg.mask_threshold * scene.particles.density)
+    assert len(s.diagnostic_planes) == 3
+
+
+def test_thesis_settings_are_the_paper_scene():
+    from pathlib import Path
+
+    from coarse_grain.stage import settings_from_scene
+    from pipeline.scene import load_scene
+
+    root = Path(__file__).resolve().parents[2]
+    s = settings_from_scene(load_scene(root / "scenes" / "b050h_paper.yaml"))
+    assert (s.n_x, s.n_y, s.grid_length, s.kernel) == (39, 25, 0.05, "lucy")
+    assert s.width == pytest.approx(2.25e-3) and s.period == pytest.approx(1.25)
