@@ -299,15 +299,15 @@ def _run_core(settings: CGSettings, outdir, src, thr, scene_text: str) -> dict:
     full_series = src.full_name
     lo, hi = settings.profile_z
     nb = max(1, int(round((hi - lo) / settings.profile_slice)))
-    fsnaps = list(src.full(t_ref - eps, t_end - eps))
-    if not fsnaps:  # coarse full interval: use the last full snapshot
-        ft = src.full_times
-        fsnaps = list(src.full(float(ft[-1]), float(ft[-1])))
+    ft = src.full_times
+    if np.any((ft >= t_ref - eps) & (ft <= t_end - eps)):
+        fsnaps = src.full(t_ref - eps, t_end - eps)  # streamed, never all in memory
+    else:  # coarse full interval: use the last full snapshot
+        fsnaps = src.full(float(ft[-1]), float(ft[-1]))
     cyl = cylindrical_profiles(fsnaps, np.linspace(lo, hi, nb + 1), axis_xy=settings.axis_xy,
                                rotation=settings.rotation)
     prof["cylindrical"] = {k: cyl[k] for k in ("z_edges", "z", "v_r", "v_phi", "v_z", "mass", "valid")}
     prof["cylindrical"]["attrs"] = {"n_snapshots": cyl["n_snapshots"], "series": full_series}
-    del fsnaps
 
     # v(t) on the diagnostic planes
     ts = plane_time_series(src.plane(t_ref - eps, t_end - eps), settings.diagnostic_planes,

@@ -15,7 +15,8 @@ from pipeline.contracts.throughput import write_throughput
 PLANES = (0.12, 0.15, 0.165)
 
 
-def make_dem_outputs(dem_dir, *, n=2500, n_periods=2, dt=0.01, rpm=48.0, seed=3, keep=0.004, t0=20.0):
+def make_dem_outputs(dem_dir, *, n=2500, n_periods=2, dt=0.01, rpm=48.0, seed=3, keep=0.004, t0=20.0,
+                     planes=PLANES, r_in=0.0095, r_out=0.0195, radius=0.9e-3):
     rng = np.random.default_rng(seed)
     omega = rpm * 2 * math.pi / 60
     T = 2 * math.pi / omega
@@ -23,10 +24,10 @@ def make_dem_outputs(dem_dir, *, n=2500, n_periods=2, dt=0.01, rpm=48.0, seed=3,
     duration = n_int * dt
     vz = rng.uniform(0.005, 0.015, n)
     L = 0.015 * duration + 0.01
-    z0 = rng.uniform(PLANES[0] - L, PLANES[-1] + 0.005, n)
-    R = np.sqrt(rng.uniform(0.0095**2, 0.0195**2, n))
+    z0 = rng.uniform(planes[0] - L, planes[-1] + 0.005, n)
+    R = np.sqrt(rng.uniform(r_in**2, r_out**2, n))
     th0 = rng.uniform(0.0, math.pi, n)
-    rad = rng.uniform(0.81e-3, 0.99e-3, n)
+    rad = rng.uniform(0.9 * radius, 1.1 * radius, n)
     mass = 1560.0 * 4 / 3 * math.pi * rad**3
     ids = np.arange(n, dtype=np.int64)
 
@@ -42,7 +43,7 @@ def make_dem_outputs(dem_dir, *, n=2500, n_periods=2, dt=0.01, rpm=48.0, seed=3,
         for k, t in enumerate(times):
             pos, vel = state(t)
             zs.append(pos[:, 2].copy())
-            near = np.min(np.abs(pos[:, 2, None] - np.array(PLANES)[None]), axis=1) <= keep
+            near = np.min(np.abs(pos[:, 2, None] - np.array(planes)[None]), axis=1) <= keep
             w.add_snapshot(t, ids=ids[near], position=pos[near], velocity=vel[near], omega=np.zeros((near.sum(), 3)),
                            radius=rad[near], mass=mass[near], group="plane")
             if k % 25 == 0:
@@ -50,10 +51,10 @@ def make_dem_outputs(dem_dir, *, n=2500, n_periods=2, dt=0.01, rpm=48.0, seed=3,
                                mass=mass, group="full")
     zs = np.array(zs)
     vol = 4 / 3 * math.pi * rad**3
-    rate = np.zeros((n_int, len(PLANES)))
-    for j, zp in enumerate(PLANES):
+    rate = np.zeros((n_int, len(planes)))
+    for j, zp in enumerate(planes):
         up = (zs[:-1] < zp) & (zs[1:] >= zp)
         rate[:, j] = (up * vol).sum(axis=1) / dt
-    write_throughput(dem_dir / "throughput.h5", plane_z=PLANES, times=times[1:], volume_rate=rate,
+    write_throughput(dem_dir / "throughput.h5", plane_z=planes, times=times[1:], volume_rate=rate,
                      phase=np.full(n_int, 3, np.int8), scene_text="synthetic")
     return {"omega": omega, "period": T, "t0": t0, "duration": duration, "mass_flow": None}

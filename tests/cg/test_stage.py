@@ -93,3 +93,23 @@ def test_thesis_settings_are_the_paper_scene():
     s = settings_from_scene(load_scene(root / "scenes" / "b050h_paper.yaml"))
     assert (s.n_x, s.n_y, s.grid_length, s.kernel) == (39, 25, 0.05, "lucy")
     assert s.width == pytest.approx(2.25e-3) and s.period == pytest.approx(1.25)
+
+
+def test_rollcomp_cg_command_on_tiny_scene(tmp_path):
+    """`rollcomp cg scenes/tiny.yaml` on synthetic DEM files in the tiny scene's geometry."""
+    from pathlib import Path
+
+    from pipeline.cli import main
+    from pipeline.scene import load_scene
+
+    root = Path(__file__).resolve().parents[2]
+    scene = load_scene(root / "scenes" / "tiny.yaml")
+    p = scene.device.planes
+    dem = tmp_path / scene.name / "dem"
+    make_dem_outputs(dem, n=600, n_periods=1, planes=(p.z0, p.z1, p.z2), r_in=0.0, r_out=0.0125,
+                     radius=scene.particles.radius)
+    assert main(["cg", str(root / "scenes" / "tiny.yaml"), "--results", str(tmp_path)]) == 0
+    f = read_inlet_fields(tmp_path / scene.name / "cg" / "inlet_fields.h5")
+    assert f.velocity.shape[1:3] == (scene.cg.grid.ny, scene.cg.grid.nx)
+    assert f.mask.any() and f.z_plane == pytest.approx(p.z1)
+    assert (tmp_path / scene.name / "cg" / "profiles.h5").exists()
