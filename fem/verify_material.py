@@ -215,6 +215,21 @@ def case_die_reference_self_consistency(rhos=None) -> dict:
                  rel_error=max(float(np.max(err)), float(np.max(err_lat))))
 
 
+def case_die_elastoplastic_rigid_limit(scale: float = 1e5, n_steps: int = 100) -> dict:
+    """Abaqus-style elasto-plastic integration of the die path (implicit cap return, E scaled by ``scale``) from the
+    rigid-plastic state at rho = 0.35 to 0.9: approaches the rigid-plastic die reference as 1/scale."""
+    from fem.material.die_elastoplastic import die_compaction_elastoplastic
+
+    c = die_compaction_elastoplastic(0.9, n_steps, elastic_scale=scale, n_out=20, start_rho=0.35)
+    ref = die_compaction_curve(c.rho).axial_stress
+    err = np.abs(c.axial_stress / ref - 1.0)
+    k = int(np.argmax(err))
+    return _case("die_elastoplastic_rigid_limit", "axial_stress", "Pa", ref[k], c.axial_stress[k], 1e-4,
+                 {"rho_range": [0.35, 0.9], "elastic_scale": scale, "n_steps": n_steps, "alpha": ALPHA,
+                  "worst_rho": float(c.rho[k]), "expected_error_order": "1/elastic_scale"},
+                 rel_error=float(err[k]))
+
+
 _JOHANSON = {"D_roll": 0.10, "S": 0.002, "K": 4.0, "delta_deg": 50.0, "phi_w_deg": math.degrees(math.atan(0.4))}
 
 
@@ -264,5 +279,6 @@ def run_cases(quick: bool = False) -> list[dict]:
     cases += case_flow_stress_surface(1000 if quick else 20000)
     cases.append(case_flow_stress_continuity())
     cases.append(case_die_reference_self_consistency())
+    cases.append(case_die_elastoplastic_rigid_limit())
     cases += [case_johanson_nip_gradient(), case_johanson_incompressible_limit()]
     return cases
