@@ -32,6 +32,7 @@ def main(argv=None):
     ap.add_argument("--n-settle", type=int, default=None, help="settling steps (default: dense_bed's rule)")
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--youngs", type=float, default=None, help="particle Young's modulus (default Table 3.2, 1e10)")
+    ap.add_argument("--settle-nice", type=int, default=0, help="nice level of the (untimed) settling run")
     ap.add_argument("--keep", type=Path, default=None, help="directory for decks and logs (kept)")
     ap.add_argument("--json", type=Path, default=None)
     a = ap.parse_args(argv)
@@ -54,11 +55,11 @@ def main(argv=None):
                 kw["n_settle"] = a.n_settle
             if a.youngs is not None:
                 kw["youngs_particle"] = a.youngs
-            r = run_dense_bed(n, a.seed, root / f"bed{n}_np{np_}", np=np_, **kw)
+            r = run_dense_bed(n, a.seed, root / f"bed{n}", np=np_, settle_nice=a.settle_nice, **kw)
             r["load_avg"] = os.getloadavg()[0]
             result["bed"].append(r)
             print(f"dense bed n={n} np={np_}: {r['us_per_particle_step']:.4f} us/particle-step over "
-                  f"{r['time_steps']} steps (settling {r['settle_steps']} steps: "
+                  f"{r['time_steps']} steps, CPU {r['cpu_us_per_particle_step']:.4f} (settling {r['settle_steps']} steps: "
                   f"{r['settle_us_per_particle_step']:.4f}), Y_P={r['youngs_particle']:.3g} Pa, dt={r['dt']:.3g} s, "
                   f"load avg {r['load_avg']:.2f}", flush=True)
     if a.json:

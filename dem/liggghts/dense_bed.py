@@ -144,7 +144,8 @@ def timed_bed_deck(bed: DenseBed, settled: dict, directory, n_time: int | None =
     return deck.write(directory)
 
 
-def settle_dense_bed(n: int, seed: int = 2026, directory=".", *, timeout: float | None = None, **kw) -> Path:
+def settle_dense_bed(n: int, seed: int = 2026, directory=".", *, timeout: float | None = None, nice: int = 0,
+                     **kw) -> Path:
     """Run the settling deck once (np = 1) and return ``directory/settled.dump``; reused when already there for the
     same bed parameters (``bed.json``)."""
     import json
@@ -157,7 +158,7 @@ def settle_dense_bed(n: int, seed: int = 2026, directory=".", *, timeout: float 
     if out.is_file() and (directory / "bed.json").is_file() and (directory / "bed.json").read_text() == key:
         return out
     dense_bed_deck(n, seed, directory, bed=b)
-    res = run_liggghts(directory, np=1, timeout=timeout)
+    res = run_liggghts(directory, np=1, timeout=timeout, nice=nice)
     if not out.is_file() or res.loops[-1].atoms != n:
         raise RuntimeError(f"settling lost particles or wrote no settled.dump (see {res.log})")
     (directory / "bed.json").write_text(key)
@@ -165,7 +166,7 @@ def settle_dense_bed(n: int, seed: int = 2026, directory=".", *, timeout: float 
 
 
 def run_dense_bed(n: int, seed: int = 2026, directory=".", *, np: int = 1, timeout: float | None = None,
-                  **kw) -> dict:
+                  settle_nice: int = 0, **kw) -> dict:
     """Settle (cached in ``directory/settle``) and time ``n_time`` steps on ``np`` ranks in ``directory/np<np>``.
 
     Returns µs per particle-step from LIGGGHTS' loop (wall) time, and from the CPU time of the timed process tree
@@ -175,7 +176,7 @@ def run_dense_bed(n: int, seed: int = 2026, directory=".", *, np: int = 1, timeo
 
     directory = Path(directory)
     bed = dense_bed(n, seed, **kw)
-    settled = settle_dense_bed(n, seed, directory / "settle", timeout=timeout, **kw)
+    settled = settle_dense_bed(n, seed, directory / "settle", timeout=timeout, nice=settle_nice, **kw)
     settle_log = (directory / "settle" / "log.liggghts").read_text(errors="replace")
     from .runner import parse_loop_times
 

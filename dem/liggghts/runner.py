@@ -86,12 +86,17 @@ def parse_loop_times(log_text: str) -> list:
     return [LoopTiming(float(t), int(p), int(s), int(n)) for t, p, s, n in _LOOP.findall(log_text)]
 
 
-def run_liggghts(deck_dir, np: int = 1, deck: str = "in.deck", timeout: float | None = None) -> RunResult:
-    """Run ``deck_dir/deck`` with LIGGGHTS in ``deck_dir``; raises LiggghtsNotFound / LiggghtsFailed."""
+def run_liggghts(deck_dir, np: int = 1, deck: str = "in.deck", timeout: float | None = None,
+                 nice: int = 0) -> RunResult:
+    """Run ``deck_dir/deck`` with LIGGGHTS in ``deck_dir``; raises LiggghtsNotFound / LiggghtsFailed.
+
+    ``nice`` > 0 lowers the priority (for long preparatory runs on a shared machine, never for timed runs)."""
     deck_dir = Path(deck_dir)
     if not (deck_dir / deck).is_file():
         raise FileNotFoundError(f"deck {deck_dir / deck} does not exist")
     cmd = liggghts_command(deck, np)
+    if nice:
+        cmd = ["nice", "-n", str(int(nice)), *cmd]
     log = deck_dir / "log.liggghts"
     env = dict(os.environ, OMP_NUM_THREADS="1")
     t0 = time.perf_counter()
