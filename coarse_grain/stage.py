@@ -349,10 +349,7 @@ def run(scene, outdir, dem_dir=None, settings: CGSettings | None = None, **_igno
     settings = settings or settings_from_scene(scene)
     outdir = Path(outdir)
     dem_dir = Path(dem_dir) if dem_dir is not None else outdir.parent / "dem"
-    scene_text = ""
-    try:
-        from pipeline.scene import resolved_yaml
-        scene_text = resolved_yaml(scene)
-    except Exception:  # noqa: BLE001 - provenance text is best effort, never blocks the stage
-        scene_text = getattr(scene, "name", "")
+    from pipeline.scene import resolved_yaml  # ground floor: the scene model
+
+    scene_text = resolved_yaml(scene)
     return run_files(settings, outdir, dem_dir / "particles.h5", dem_dir / "throughput.h5", scene_text)

@@ -239,11 +239,13 @@ def fem_inlet_nodes(x_extent, y_extent, nx=61, ny=20):
 
 def fig3_11(scene, root, out):
     f = _inlet(root)
+    from pipeline.contracts.common import ContractError
+    from pipeline.contracts.nip import read_nip
+
     try:
-        from pipeline.contracts.nip import read_nip
         xs = read_nip(Path(root) / "fem" / "nip.h5").x
         xe = (float(np.min(xs)), float(np.max(xs)))
-    except Exception:  # noqa: BLE001 - fall back to the roll width when the FEM output has no usable x
+    except (ContractError, FileNotFoundError, ValueError):  # no usable FEM output: the roll width
         w = float(scene.device.rolls.width)
         xe = (-w / 2, w / 2)
     pts = fem_inlet_nodes(xe, (float(f.y[0]), float(f.y[-1])))
