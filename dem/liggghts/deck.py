@@ -8,11 +8,12 @@ models for every ``fix wall/gran``. LIGGGHTS 3.8 defines (src/normal_model_hertz
 with Y*, G*, R*, m* the effective pair properties; walls take their material from the wall's atom type. Material
 properties go through ``fix property/global`` (youngsModulus, poissonsRatio per atom type; coefficientRestitution,
 coefficientFriction, coefficientRollingFriction as per-type-pair matrices). ``hard_particles yes`` is written when
-any Young's modulus exceeds 1e9 Pa (LIGGGHTS refuses such values otherwise).
+any Young's modulus exceeds 1e9 Pa and ``soft_particles yes`` when any is below 5e6 Pa (LIGGGHTS refuses such
+values otherwise).
 
 What LIGGGHTS cannot express is refused with :class:`UnsupportedByLiggghts` (a ValueError) instead of being dropped:
-analytic helicoids, cones and finite cylinders as walls (give an STL mesh), restitution outside (0.05, 1], Y below
-5e6 Pa, a rolling model other than cdt/epsd2/none.
+analytic helicoids, cones and finite cylinders as walls (give an STL mesh), restitution outside (0.05, 1], a rolling
+model other than cdt/epsd2/none.
 """
 
 from __future__ import annotations
@@ -102,8 +103,8 @@ class Deck:
         if self.n_types < 1 or len(self.poisson) != self.n_types:
             raise DeckError(f"youngs and poisson need one value per atom type, got {self.youngs} and {self.poisson}")
         for y in self.youngs:
-            if not (math.isfinite(y) and y > 5e6):
-                raise UnsupportedByLiggghts(f"youngs = {y} Pa: LIGGGHTS (SI units) requires Young's modulus > 5e6 Pa")
+            if not (math.isfinite(y) and y > 0):
+                raise DeckError(f"youngs = {y} Pa: Young's modulus must be a positive finite number")
         for nu in self.poisson:
             if not (0.0 <= nu < 0.5):
                 raise DeckError(f"poisson = {nu}: allowed 0 <= nu < 0.5")
@@ -310,6 +311,8 @@ class Deck:
         ]
         if hard:
             head.append("hard_particles yes")
+        if min(self.youngs) < 5e6:
+            head.append("soft_particles yes")
         head += [
         ]
         if "particles.data" in self._files:

@@ -33,6 +33,7 @@ def test_models_materials_and_hard_particles():
     soft = deck(youngs=(1e7, 1e7), rolling="epsd2").text()
     assert "hard_particles" not in soft and "rolling_friction epsd2" in soft
     assert "coefficientRollingFriction" not in deck(rolling="none").text()
+    assert "soft_particles yes" in deck(youngs=(1e6, 1e7)).text() and "soft_particles" not in soft
 
 
 @pytest.mark.parametrize(
@@ -40,7 +41,7 @@ def test_models_materials_and_hard_particles():
     [
         (dict(restitution=0.01), UnsupportedByLiggghts, "restitution"),
         (dict(restitution=[[0.5, 0.6], [0.4, 0.5]]), DeckError, "symmetric"),
-        (dict(youngs=(1e6, 1e7)), UnsupportedByLiggghts, "5e6"),
+        (dict(youngs=(0.0, 1e7)), DeckError, "positive"),
         (dict(rolling="luding_xyz"), UnsupportedByLiggghts, "rolling"),
         (dict(poisson=(0.3,)), DeckError, "per atom type"),
         (dict(dt=0.0), DeckError, "dt"),

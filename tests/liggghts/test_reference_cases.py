@@ -27,6 +27,11 @@ def test_restitution(e, tmp_path):
     assert c["passed"], c
 
 
+def test_soft_particles_below_5e6_run(tmp_path):
+    c = cases.restitution_case(0.5, tmp_path, youngs=1e6)  # deck needs 'soft_particles yes'
+    assert c["passed"], c
+
+
 @pytest.mark.parametrize("model", ["cdt", "epsd2"])
 def test_rolling_deceleration(model, tmp_path):
     c = cases.rolling_cdt_case(tmp_path, model=model)
