@@ -1,6 +1,6 @@
 """Flow diagnostics of the DEM run (thesis 3.3, 3.3.2; figures 3.6, 3.9, 3.10).
 
-- Steady-state criterion, eq. 3.9:  Σ(V̇(z;t)) = |V̇(z;t) − V̇^steady(z)| / V̇^steady(z), with V̇^steady the mean
+- Steady-state criterion, eq. 3.9:  Σ(V̇(z;t)) = |V̇(z;t) − V̇^steady(z)| / |V̇^steady(z)|, with V̇^steady the mean
   of V̇(z;t) (m³/s, from ``throughput.h5``) over a window [t_a, t_b]; optionally V̇ is first smoothed by a
   centred moving average of length ``smooth`` (s), because a per-output-interval count is shot noise.
 - Cylindrical components along the axis, eq. 3.12 (axis through (x_a, y_a), r = distance from it):
@@ -62,11 +62,11 @@ def throughput_deviation(times, volume_rate, window, smooth: float | None = None
                                f"(record {t[0]:.6g}…{t[-1]:.6g} s)")
     steady = q[sel].mean(axis=0)
     for j, s in enumerate(steady):
-        if not s > 0:
+        if not (math.isfinite(s) and s != 0):
             name = f"plane z = {plane_z[j]:.6g} m" if plane_z is not None else f"plane {j}"
             raise DiagnosticsError(f"steady throughput V̇^steady at {name} is {s:.3g} m³/s over the window "
-                                   f"[{ta:.6g}, {tb:.6g}] s: eq. 3.9 needs a positive mean flow")
-    return {"steady": steady, "deviation": np.abs(q - steady) / steady, "rate": q, "window": (ta, tb)}
+                                   f"[{ta:.6g}, {tb:.6g}] s: eq. 3.9 needs a non-zero mean flow")
+    return {"steady": steady, "deviation": np.abs(q - steady) / np.abs(steady), "rate": q, "window": (ta, tb)}
 
 
 def cylindrical_profiles(snapshots, z_edges, *, axis_xy=(0.0, 0.0), rotation: str = "clockwise",

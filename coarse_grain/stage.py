@@ -198,10 +198,11 @@ class _FramesSource:
         return self.frames[i][1]
 
 
-def crossing_throughput(frames, planes_z) -> dict:
+def crossing_throughput(frames, planes_z, max_jump: float | None = None) -> dict:
     """V̇(z;t) (m³/s) from consecutive frames: the signed volume of particles (matched by ``ids``) whose z passed
     a plane (z_prev < z_p ≤ z_next counts +, the reverse −) during the interval, divided by its length; the
-    throughput.h5 definition, for inputs (LIGGGHTS dumps) that come without one."""
+    throughput.h5 definition, for inputs (LIGGGHTS dumps) that come without one. Particles whose z changed by more
+    than ``max_jump`` (m) between frames were wrapped by a periodic boundary or reinserted and are not counted."""
     zp = np.asarray(planes_z, float)
     T, Q = [], []
     prev = None
@@ -213,6 +214,9 @@ def crossing_throughput(frames, planes_z) -> dict:
         if prev is not None:
             _, ia, ib = np.intersect1d(prev[1], cur[1], return_indices=True)
             za, zb, vol = prev[2][ia], cur[2][ib], cur[3][ib]
+            if max_jump is not None:
+                ok = np.abs(zb - za) <= max_jump
+                za, zb, vol = za[ok], zb[ok], vol[ok]
             up = (za[:, None] < zp) & (zb[:, None] >= zp)
             down = (za[:, None] >= zp) & (zb[:, None] < zp)
             Q.append(((up.astype(float) - down) * vol[:, None]).sum(axis=0) / (cur[0] - prev[0]))
@@ -235,15 +239,16 @@ def run_files(settings: CGSettings, outdir, particles_path, throughput_path=None
 
 
 def run_dumps(settings: CGSettings, outdir, pattern, timestep_size: float, time_offset: float = 0.0,
-              scene_text: str = "") -> dict:
+              scene_text: str = "", max_jump: float | None = None) -> dict:
     """The stage on LIGGGHTS ``dump custom`` files matching the glob ``pattern`` (see ``coarse_grain.inputs``);
-    the throughput at the monitoring planes (``diagnostic_planes`` and the CG plane) is counted from the frames."""
+    the throughput at the monitoring planes (``diagnostic_planes`` and the CG plane) is counted from the frames
+    (``max_jump``: see ``crossing_throughput``; set it for periodic boxes)."""
     from .inputs import liggghts_series
 
     settings.validate()
     src = _FramesSource(liggghts_series(pattern, timestep_size, time_offset))
     planes = sorted(set(settings.diagnostic_planes) | {settings.plane_z})
-    thr = crossing_throughput(src.frames, planes)
+    thr = crossing_throughput(src.frames, planes, max_jump)
     return _run_core(settings, outdir, src, thr, scene_text)
 
 

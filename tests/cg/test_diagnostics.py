@@ -35,8 +35,9 @@ def test_throughput_deviation_eq_3_9():
     d = throughput_deviation(t, q, window=(5.0, 9.9))
     assert np.allclose(d["steady"], [2e-6, 1e-6])
     assert np.allclose(d["deviation"][:, 0], 0) and np.allclose(d["deviation"][t < 3, 1], 0.5)
-    with pytest.raises(DiagnosticsError, match="positive mean flow"):
-        throughput_deviation(t, -q, window=(5.0, 9.9), plane_z=[0.12, 0.15])
+    assert np.allclose(throughput_deviation(t, -q, window=(5.0, 9.9))["deviation"], d["deviation"])
+    with pytest.raises(DiagnosticsError, match="non-zero mean flow"):
+        throughput_deviation(t, 0 * q, window=(5.0, 9.9), plane_z=[0.12, 0.15])
     with pytest.raises(DiagnosticsError, match="no throughput sample"):
         throughput_deviation(t, q, window=(50.0, 60.0))
 
