@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Deck", "UnsupportedByLiggghts", "DeckError", "ROLLING_MODELS"]
+__all__ = ["Deck", "UnsupportedByLiggghts", "DeckError", "ROLLING_MODELS", "write_stl"]
 
 ROLLING_MODELS = ("none", "cdt", "epsd2")
 _WALL_SHAPES_REFUSED = {
@@ -91,8 +91,11 @@ class Deck:
     limit_force: bool = False
     thermo_every: int = 1000
     _body: list = field(default_factory=list, init=False, repr=False)
-    _meshes: list = field(default_factory=list, init=False, repr=False)
+    _meshes: dict = field(default_factory=dict, init=False, repr=False)
     _moves: list = field(default_factory=list, init=False, repr=False)
+    _active_moves: dict = field(default_factory=dict, init=False, repr=False)
+    _n_move: int = field(default=0, init=False, repr=False)
+    _n_ins: int = field(default=0, init=False, repr=False)
     _files: dict = field(default_factory=dict, init=False, repr=False)
     _n_wall: int = field(default=0, init=False, repr=False)
     _n_templates: int = field(default=0, init=False, repr=False)
@@ -166,19 +169,22 @@ class Deck:
         msg = _WALL_SHAPES_REFUSED.get(shape, f"wall shape {shape!r} has no LIGGGHTS primitive: use an STL mesh")
         raise UnsupportedByLiggghts(msg)
 
-    def add_mesh(self, name: str, stl_path, wall_type: int, *, scale: float = 1.0,
+    def add_mesh(self, name: str, stl_path, wall_type: int, *, group: str = "walls", scale: float = 1.0,
                  rotate: tuple | None = None, linear: tuple | None = None, curvature_deg: float | None = None):
         """Triangle-mesh wall from an STL file (copied next to the deck).
 
-        rotate = (origin (3,), axis (3,), period s): rigid rotation ``fix move/mesh ... rotate`` (period > 0, sign of
-        the axis gives the sense, right-hand rule); linear = (vx, vy, vz) m/s translation. Walls are combined into one
-        ``fix wall/gran ... mesh n_meshes k meshes ...`` when the deck is written.
+        rotate = (origin (3,), axis (3,), period s): rigid rotation ``fix move/mesh ... rotate`` from step 0
+        (right-hand rule about ``axis``, angular speed 2π/period); linear = (vx, vy, vz) m/s translation. Meshes of
+        one ``group`` share one ``fix wall/gran ... mesh n_meshes k meshes ...`` (written at the first run); a group
+        can be switched off later with :meth:`remove_wall_group` (the loading gate).
         """
         self._check_type(wall_type, "wall_type")
         if self._walls_done:
-            raise DeckError(f"mesh {name!r}: add every mesh before the first run (LIGGGHTS needs one mesh wall fix)")
-        if not name.isidentifier():
-            raise DeckError(f"mesh name {name!r} must be an identifier")
+            raise DeckError(f"mesh {name!r}: add every mesh before the first run (the wall fixes are written there)")
+        if not name.isidentifier() or any(name in g for g in self._meshes.values()):
+            raise DeckError(f"mesh name {name!r} must be a new identifier")
+        if not group.isidentifier():
+            raise DeckError(f"wall group {group!r} must be an identifier")
         p = Path(stl_path)
         if not p.is_file():
             raise DeckError(f"stl_path = {os.fspath(p)!r}: file not found")
@@ -190,17 +196,58 @@ class Deck:
         if curvature_deg is not None:
             cmd += f" curvature {_fmt(curvature_deg)}"
         self._body.append(cmd)
-        self._meshes.append(name)
+        self._meshes.setdefault(group, []).append(name)
         if rotate is not None:
-            origin, axis, period = rotate
-            if not (period > 0 and math.isfinite(period)) or np.linalg.norm(axis) == 0:
-                raise DeckError(f"rotate period = {period} s must be > 0 and axis {axis} non-zero")
-            self._moves.append(
-                f"fix move_{name} all move/mesh mesh {name} rotate origin {' '.join(map(_fmt, origin))} "
-                f"axis {' '.join(map(_fmt, axis))} period {_fmt(period)}"
-            )
+            self.set_rotation(name, *rotate)
         if linear is not None:
             self._moves.append(f"fix lin_{name} all move/mesh mesh {name} linear {' '.join(map(_fmt, linear))}")
+
+    def add_mesh_arrays(self, name: str, vertices, faces, wall_type: int, directory, **kw):
+        """Like :meth:`add_mesh` from (vertices (n,3) m, faces (m,3) int); the STL is written into ``directory``."""
+        V = np.asarray(vertices, float)
+        F = np.asarray(faces, np.int64)
+        if V.ndim != 2 or V.shape[1] != 3 or F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
+            raise DeckError(f"mesh {name!r}: vertices (n, 3) and faces (m, 3) expected, got {V.shape}, {F.shape}")
+        if F.min() < 0 or F.max() >= len(V) or not np.all(np.isfinite(V)):
+            raise DeckError(f"mesh {name!r}: face indices out of range or non-finite vertices")
+        path = Path(directory) / f"src_{name}.stl"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_stl(path, V, F, solid=name)
+        self.add_mesh(name, path, wall_type, **kw)
+
+    def set_rotation(self, name: str, origin, axis, period: float):
+        """Rigid rotation of mesh ``name`` from now on (replaces a previous one; period s > 0, right-hand rule)."""
+        if not (period > 0 and math.isfinite(period)) or np.linalg.norm(np.asarray(axis, float)) == 0:
+            raise DeckError(f"rotate period = {period} s must be > 0 and axis {axis} non-zero")
+        self._n_move += 1
+        cmd = (f"fix mv{self._n_move}_{name} all move/mesh mesh {name} rotate origin {' '.join(map(_fmt, origin))} "
+               f"axis {' '.join(map(_fmt, axis))} period {_fmt(period)}")
+        if self._walls_done:
+            self.stop_motion(name)
+            self._body.append(cmd)
+        else:
+            self._moves = [m for m in self._moves if not m.split()[1].endswith(f"_{name}")]
+            self._moves.append(cmd)
+        self._active_moves[name] = f"mv{self._n_move}_{name}"
+
+    def stop_motion(self, name: str):
+        """Stop the rotation of mesh ``name`` (it stays where it is)."""
+        fid = self._active_moves.pop(name, None)
+        if fid is not None:
+            if not self._walls_done:
+                self._moves = [m for m in self._moves if m.split()[1] != fid]
+            else:
+                self._body.append(f"unfix {fid}")
+
+    def remove_wall_group(self, group: str):
+        """Switch the walls of ``group`` off from now on (after the first run)."""
+        if group not in self._meshes:
+            raise DeckError(f"wall group {group!r} unknown; groups: {sorted(self._meshes)}")
+        if not self._walls_done:
+            raise DeckError("remove_wall_group needs a run before it (the wall fixes are written at the first run)")
+        for name in self._meshes[group]:
+            self.stop_motion(name)
+        self._body.append(f"unfix wg_{group}")
 
     # ------------------------------------------------------------------ particles
     def add_particles(self, positions, radii, density, atom_type: int = 1, velocities=None, omegas=None):
@@ -266,14 +313,18 @@ class Deck:
             )
         w = weights / weights.sum()
         dist = " ".join(f"{nm} {_fmt(wi)}" for nm, wi in zip(names, w))
-        self._body.append(f"fix pdd all particledistribution/discrete/numberbased {_next_prime(seed + 1000)} {len(names)} {dist}")
-        self._body.append("region insreg block " + " ".join(f"{_fmt(region_lo[d])} {_fmt(region_hi[d])}" for d in range(3))
-                          + " units box")
+        self._n_ins += 1
+        k = self._n_ins
+        self._body.append(f"fix pdd{k} all particledistribution/discrete/numberbased "
+                          f"{_next_prime(seed + 1000 + 7 * k)} {len(names)} {dist}")
+        self._body.append(f"region insreg{k} block "
+                          + " ".join(f"{_fmt(region_lo[d])} {_fmt(region_hi[d])}" for d in range(3)) + " units box")
         self._body.append(
-            f"fix ins all insert/rate/region seed {_next_prime(seed + 2000)} distributiontemplate pdd "
+            f"fix ins{k} all insert/rate/region seed {_next_prime(seed + 2000 + 7 * k)} distributiontemplate pdd{k} "
             f"nparticles {int(n_particles)} particlerate {_fmt(rate)} insert_every {int(insert_every)} "
-            f"overlapcheck yes all_in yes vel constant {' '.join(map(_fmt, velocity))} region insreg"
+            f"overlapcheck yes all_in yes vel constant {' '.join(map(_fmt, velocity))} region insreg{k}"
         )
+        return f"ins{k}"
 
     # ------------------------------------------------------------------ output and run
     def add_dump(self, every: int, columns=("id", "radius", "mass", "x", "y", "z", "vx", "vy", "vz",
@@ -285,6 +336,12 @@ class Deck:
         self._body.append(f"dump dmp all custom {int(every)} {directory}/dump.*.txt {' '.join(columns)}")
         fmt = " ".join("%d" if c in ("id", "type") else "%.12g" for c in columns)
         self._body.append(f'dump_modify dmp format "{fmt}" sort id')
+
+    def remove_fix(self, fix_id: str):
+        """``unfix`` a fix this deck created (e.g. the id returned by :meth:`add_insertion`)."""
+        if f"fix {fix_id} " not in "\n".join(self._body) + "\n":
+            raise DeckError(f"fix {fix_id!r} was not created by this deck")
+        self._body.append(f"unfix {fix_id}")
 
     def add_raw(self, command: str):
         """A raw LIGGGHTS command line (variables, fix print, ...), placed at this point of the deck."""
@@ -369,10 +426,31 @@ class Deck:
 
     def _flush_mesh_walls(self):
         if self._meshes and not self._walls_done:
-            self._body.append(f"fix meshwalls all wall/gran {self.models()} mesh n_meshes {len(self._meshes)} "
-                              f"meshes {' '.join(self._meshes)}")
+            for group, names in self._meshes.items():
+                self._body.append(f"fix wg_{group} all wall/gran {self.models()} mesh n_meshes {len(names)} "
+                                  f"meshes {' '.join(names)}")
             self._body += self._moves  # LIGGGHTS 3.8: move/mesh only after the wall fix that uses the mesh
             self._walls_done = True
+
+
+def write_stl(path, vertices, faces, solid: str = "rollcomp"):
+    """ASCII STL of a triangle mesh (m); facet normals from the vertex order (right-hand rule)."""
+    V = np.asarray(vertices, float)
+    F = np.asarray(faces, np.int64)
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    n = np.cross(b - a, c - a)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    out = [f"solid {solid}"]
+    for k in range(len(F)):
+        out.append("facet normal " + " ".join(repr(float(x)) for x in n[k]))
+        out.append("outer loop")
+        for p in (a[k], b[k], c[k]):
+            out.append("vertex " + " ".join(repr(float(x)) for x in p))
+        out.append("endloop")
+        out.append("endfacet")
+    out.append(f"endsolid {solid}")
+    Path(path).write_text("\n".join(out) + "\n")
+    return Path(path)
 
 
 def _next_prime(n: int) -> int:

@@ -76,8 +76,8 @@ def test_mesh_rotation_insertion_dump(tmp_path):
     t = out.read_text()
     assert (tmp_path / "deck" / "mesh_screw.stl").is_file()
     assert "fix screw all mesh/surface file mesh_screw.stl type 2" in t
-    assert "move/mesh mesh screw rotate origin 0.5 0.5 0.0 axis 0 0 1 period 1.25" in t
-    assert "wall/gran model hertz tangential history rolling_friction cdt mesh n_meshes 1 meshes screw" in t
+    assert "fix mv1_screw all move/mesh mesh screw rotate origin 0.5 0.5 0.0 axis 0 0 1 period 1.25" in t
+    assert "wall/gran model hertz tangential history rolling_friction cdt mesh n_meshes 1 meshes screw" in t and "fix wg_walls" in t
     assert "particledistribution/discrete/numberbased" in t and "insert/rate/region" in t
     assert "dump dmp all custom 2000 post/dump.*.txt id radius mass x y z vx vy vz omegax omegay omegaz" in t
     with pytest.raises(DeckError, match="before the first run"):

@@ -73,3 +73,30 @@ def test_rotating_mesh_drags_particle_in_rotation_sense(tmp_path):
     T = 2 * math.pi / 2.0
     c = _drop_on(tmp_path, True, rotate=((0, 0, 0), (0, 0, 1), T), mu=0.5, steps=20000, v=(0, 0, 0), x0=(0.005, 0))
     assert c["vy"][0] > 0 and abs(c["vx"][0]) < c["vy"][0]
+
+
+def test_wall_group_switched_off_and_rotation_changed(tmp_path):
+    # a sphere rests on a turning "gate" plate 5 mm above the floor; the plate's rotation is changed, then stopped
+    # and the gate group removed: the sphere must end on the floor (z = R to within the static overlap)
+    R, h = 1e-3, 5e-3
+    d = Deck(box_lo=(-0.02, -0.02, -0.002), box_hi=(0.02, 0.02, 0.02), youngs=(1e7, 1e7), poisson=(0.3, 0.3),
+             restitution=0.3, friction=0.5, rolling="cdt", rolling_friction=0.1, dt=2e-6, gravity=(0, 0, -9.81),
+             skin=2e-4)
+    d.add_particles([[0.002, 0.0, h + R]], [R], 2500.0)
+    d.add_plane("z", 0.0, 2)
+    d.add_mesh("gate", write_square_stl(tmp_path / "g.stl", 0.01, h, n=2), 2, group="gate",
+               rotate=((0, 0, 0), (0, 0, 1), 2.0))
+    d.add_dump(2000)
+    d.run(2000)
+    d.set_rotation("gate", (0, 0, 0), (0, 0, -1), 1.0)
+    d.run(2000)
+    d.remove_wall_group("gate")
+    d.run(30000)
+    text = d.text()
+    assert "unfix mv1_gate" in text and "unfix mv2_gate" in text and "unfix wg_gate" in text
+    d.write(tmp_path)
+    run_liggghts(tmp_path)
+    frames = list(iter_dumps(tmp_path / "post" / "dump.*.txt"))
+    z = [f.columns["z"][0] for f in frames]
+    assert abs(z[1] - (h + R)) < 1e-5  # still on the gate after 2000 steps
+    assert abs(z[-1] - R) < 1e-5  # on the floor at the end
