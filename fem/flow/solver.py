@@ -1,0 +1,425 @@
+"""Eulerian rigid-viscoplastic flow of the powder through the fixed nip mesh (velocity u, relative density ρ).
+
+Momentum (quasi-static, inertia neglected), weak form for all v with v = 0 on the inlet:
+
+    ∫ σ(u, ρ) : ∇v dx + Σ_walls ∫ [ κ (u·n)(v·n) + μ p_n s·v / sqrt(|s|² + v_0²) ] ds = 0,
+    s = (I − n⊗n)(u − v_w),  p_n = max(−n·σ(u_lag)·n, 0)  (lagged),  κ = γ B / (ε̇_ref h)
+
+with σ from stress.py (DPC cap, associated flow, regularised by ε̇_0 and c_v), n the exact analytic normal of each
+wall (roll cylinders, seal and chamber planes), v_w = ω × (x − x_axis) on the rolls and 0 on seals and walls.
+Inlet: u = u_in(x, y, t) (all three components), outlet (minimum gap): traction free.
+
+Mass (backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
+    ∫ [(ρ − ρ_n)/Δt w − ρ u·∇w] dx + ∫_{in ∪ out} ρ u·n w ds + ∫ τ (u·∇w) [(ρ − ρ_n)/Δt + ∇·(ρu)] dx = 0,
+ρ = ρ_in on the inlet,
+τ = ((2/Δt)² + (2|u|/h)²)^(-1/2); ρ is then clipped to [ρ_floor, ρ_ceiling] (counted and reported).
+Units: SI (m, s, Pa); ρ is the relative density (−).
+"""
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dpc_params import DPCTable, dpc_nodal
+from .settings import FlowSettings
+from .stress import stress_ufl
+
+__all__ = ["NipFlow", "FlowSolverError", "InletOverfeedError", "StepReport"]
+
+log = logging.getLogger("rollcomp.fem.flow")
+
+
+class FlowSolverError(RuntimeError):
+    """The flow solve failed (non-finite values, Newton failure after all step cuts)."""
+
+
+class InletOverfeedError(ValueError):
+    """The inlet mass flow cannot leave through the gap below full density."""
+
+
+@dataclass
+class StepReport:
+    t: float
+    dt: float
+    newton_its: int
+    passes: int
+    cuts: int
+    clipped_low: int
+    clipped_high: int
+    rho_min: float
+    rho_max: float
+    messages: list = field(default_factory=list)
+
+
+_SNES_REASONS = {-1: "function domain error", -2: "function count exceeded", -3: "linear solve failed",
+                 -4: "residual norm is NaN/inf", -5: "maximum iterations reached", -6: "line search failed",
+                 -7: "inner solve failed", -8: "diverged (dtol)", -9: "Jacobian domain error", -10: "trust region"}
+
+
+class NipFlow:
+    """Fixed-mesh flow solver.  ``inlet(points (n,3), t) -> (n,3)`` gives the inlet velocity [m/s]."""
+
+    def __init__(self, mesh, facet_tags, geo, settings: FlowSettings, table: DPCTable, inlet, tags=None):
+        import dolfinx_solver  # noqa: F401
+        import dolfinx
+        import dolfinx.fem.petsc  # noqa: F401
+        import ufl
+        from petsc4py import PETSc
+
+        from meshes.nip_mesh import TAGS
+
+        self.mesh, self.ft, self.geo, self.s, self.table, self.inlet = mesh, facet_tags, geo, settings, table, inlet
+        self.tags = tags or TAGS
+        self.comm = mesh.comm
+        s = settings
+        R = geo.radius
+        self.v_roll = s.omega_roll * R
+        self.rate_ref = self.v_roll / geo.gap
+        self.rate0_target = s.rate0_rel * self.rate_ref
+        gdim = 3
+        cell = mesh.basix_cell()
+        import basix.ufl
+        self.V = dolfinx.fem.functionspace(mesh, basix.ufl.element("Lagrange", cell, s.degree_u, shape=(gdim,)))
+        self.Q = dolfinx.fem.functionspace(mesh, ("Lagrange", 1))
+        V, Q = self.V, self.Q
+        self.u = dolfinx.fem.Function(V, name="velocity")
+        self.u_lag = dolfinx.fem.Function(V)
+        self.u_in = dolfinx.fem.Function(V)
+        self.rho = dolfinx.fem.Function(Q, name="relative_density")
+        self.rho_n = dolfinx.fem.Function(Q)
+        self.rho.x.array[:] = s.rho_in
+        self.rho_n.x.array[:] = s.rho_in
+        self.coef = {k: dolfinx.fem.Function(Q, name=k) for k in ("Pa", "A", "A_t", "B")}
+        self._update_coefficients()
+        self.rate0 = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.rate0_start_rel * self.rate_ref))
+        self.c_v = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.cv_rel / self.rate_ref))
+        self.v0 = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.v0_rel * self.v_roll))
+        self.dt_c = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.dt))
+
+        x = ufl.SpatialCoordinate(mesh)
+        self.x_ufl = x
+        md = {"quadrature_degree": s.quad_degree}
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=facet_tags, metadata=md)
+        self.ds = ds
+        dx = ufl.Measure("dx", domain=mesh, metadata=md)
+        self.dx = dx
+        h = ufl.CellDiameter(mesh)
+        T = self.tags
+
+        def roll_normal(side):
+            ya = side * geo.y_axis
+            r = ufl.as_vector((0.0, ya - x[1], geo.z_gap - x[2]))
+            return r / ufl.sqrt(ufl.dot(r, r))
+
+        def roll_speed(side):
+            # ω = (−side ω_R, 0, 0): the surface of either roll moves with +z at the gap
+            om = ufl.as_vector((-side * s.omega_roll, 0.0, 0.0))
+            rr = ufl.as_vector((0.0, x[1] - side * geo.y_axis, x[2] - geo.z_gap))
+            return ufl.cross(om, rr)
+
+        zero = ufl.as_vector((0.0, 0.0, 0.0))
+        ey = ufl.as_vector((0.0, 1.0, 0.0))
+        ex = ufl.as_vector((1.0, 0.0, 0.0))
+        walls = [("upper_roll", roll_normal(+1), roll_speed(+1), s.mu_roll),
+                 ("lower_roll", roll_normal(-1), roll_speed(-1), s.mu_roll),
+                 ("left_seal", -ex, zero, s.mu_seal), ("right_seal", ex, zero, s.mu_seal)]
+        wall_ids = set(int(v) for part in self.comm.allgather(np.unique(facet_tags.values).tolist()) for v in part)
+        if T["chamber_walls"] in wall_ids:
+            # y = +H (normal +e_y) and y = −H (−e_y): sign(y) picks the side
+            walls.append(("chamber_walls", ufl.sign(x[1]) * ey, zero, s.mu_wall))
+        self.walls = walls
+        self.normals = {name: n for name, n, _, _ in walls}
+        self.wall_speed = {name: vw for name, _, vw, _ in walls}
+
+        self.B = self.coef["B"]
+        Pa, A, A_t, B = (self.coef[k] for k in ("Pa", "A", "A_t", "B"))
+
+        def sigma(w):
+            return stress_ufl(ufl.sym(ufl.grad(w)), Pa, A, A_t, B, self.rate0, self.c_v)
+
+        self.sigma = sigma
+        u, v = self.u, ufl.TestFunction(V)
+        kappa = s.penalty * B / (self.rate_ref * h)
+        F = ufl.inner(sigma(u), ufl.sym(ufl.grad(v))) * dx
+        sig_lag = sigma(self.u_lag)
+        self.pn_lag = {}
+        for name, n, vw, mu in walls:
+            pn = ufl.max_value(-ufl.dot(n, ufl.dot(sig_lag, n)), 0.0)
+            self.pn_lag[name] = pn
+            sl = u - vw
+            st = sl - ufl.dot(sl, n) * n
+            F += kappa * ufl.dot(u, n) * ufl.dot(v, n) * ds(T[name])
+            if mu > 0:
+                F += mu * pn * ufl.dot(st, v) / ufl.sqrt(ufl.dot(st, st) + self.v0 ** 2) * ds(T[name])
+        self.F = F
+        fdim = mesh.topology.dim - 1
+        mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+        inlet_facets = facet_tags.find(T["inlet"])
+        self.inlet_dofs = dolfinx.fem.locate_dofs_topological(V, fdim, inlet_facets)
+        self.inlet_xyz = V.tabulate_dof_coordinates()[self.inlet_dofs]
+        self.inlet_wall_normals = self._inlet_wall_normals(self.inlet_xyz)
+        self.bc_u = dolfinx.fem.dirichletbc(self.u_in, self.inlet_dofs)
+        rdofs = dolfinx.fem.locate_dofs_topological(Q, fdim, inlet_facets)
+        self.bc_rho = dolfinx.fem.dirichletbc(PETSc.ScalarType(s.rho_in), rdofs, Q)
+
+        opts = {"snes_type": "newtonls", "snes_linesearch_type": "bt", "snes_rtol": s.snes_rtol,
+                "snes_atol": 1e-12, "snes_stol": 0.0, "snes_max_it": s.snes_max_it, **_debug_opts()}
+        if s.linear_solver == "mumps":
+            opts.update({"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
+        else:
+            opts.update({"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_max_it": 500, "pc_type": "gamg",
+                         "ksp_gmres_restart": 200})
+        NonlinearProblem = dolfinx.fem.petsc.NonlinearProblem
+        self._prefix = f"nipflow_{id(self)}_"
+        self.problem = NonlinearProblem(F, self.u, bcs=[self.bc_u], petsc_options_prefix=self._prefix,
+                                        petsc_options=opts, form_compiler_options={"scalar_type": np.float64})
+        if s.linear_solver == "gamg":
+            self._set_near_nullspace()
+
+        # density: backward Euler + SUPG (see module docstring)
+        rt, w = ufl.TrialFunction(Q), ufl.TestFunction(Q)
+        nvec_ = ufl.FacetNormal(mesh)
+        umag = ufl.sqrt(ufl.dot(u, u) + 1e-30)
+        tau = 1.0 / ufl.sqrt((2.0 / self.dt_c) ** 2 + (2.0 * umag / h) ** 2)
+        wt = w + tau * ufl.dot(u, ufl.grad(w))
+        # conservative weak form integrated by parts: the walls carry no mass flux by construction (their discrete
+        # u·n, from the penalty and the faceted geometry, is not allowed to leak mass); inlet/outlet fluxes explicit
+        dsio = ds(T["inlet"]) + ds(T["outlet"])
+        a = (rt / self.dt_c * w - rt * ufl.dot(u, ufl.grad(w))) * dx + rt * ufl.dot(u, nvec_) * w * dsio
+        a += tau * ufl.dot(u, ufl.grad(w)) * (rt / self.dt_c + ufl.div(rt * u)) * dx
+        L = self.rho_n / self.dt_c * wt * dx
+        self.rho_problem = dolfinx.fem.petsc.LinearProblem(
+            a, L, u=self.rho, bcs=[self.bc_rho], petsc_options_prefix=self._prefix + "rho_",
+            petsc_options={"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
+
+        # diagnostics forms
+        nvec = ufl.FacetNormal(mesh)
+        self._form_flux = {k: dolfinx.fem.form(self.rho * ufl.dot(u, nvec) * ds(T[k]))
+                           for k in ("inlet", "outlet")}
+        leak = sum(self.rho * ufl.dot(u, nvec) * ds(T[name]) for name, *_ in walls)
+        self._form_leak = dolfinx.fem.form(leak)
+        self._form_mass = dolfinx.fem.form(self.rho * ufl.dx)
+        self._form_inlet_area = dolfinx.fem.form(1.0 * ds(T["inlet"]))
+        self.A_inlet = self._assemble(self._form_inlet_area)
+        self.t = 0.0
+        self.started = False
+        self.reports: list[StepReport] = []
+
+    # ------------------------------------------------------------------ helpers
+    def _set_near_nullspace(self):
+        import dolfinx
+        from petsc4py import PETSc
+        x = self.V.tabulate_dof_coordinates()
+        n_local = self.V.dofmap.index_map.size_local
+        bs = 3
+        vecs = []
+        for k in range(6):
+            vec = dolfinx.la.vector(self.V.dofmap.index_map, bs)
+            a = vec.array.reshape(-1, 3)
+            if k < 3:
+                a[:, k] = 1.0
+            else:
+                i, j = [(0, 1), (1, 2), (2, 0)][k - 3]
+                a[:, i] = -x[:, j]
+                a[:, j] = x[:, i]
+            vecs.append(vec)
+        basis = [dolfinx.la.petsc.create_petsc_vector_wrap(v) if hasattr(dolfinx.la.petsc, "create_petsc_vector_wrap")
+                 else PETSc.Vec().createWithArray(v.array[: n_local * bs], comm=self.comm) for v in vecs]
+        ns = PETSc.NullSpace().create(vectors=basis, comm=self.comm)
+        self.problem.A.setNearNullSpace(ns)
+
+    def _update_coefficients(self):
+        c = dpc_nodal(self.rho.x.array, self.table)
+        for k in ("Pa", "A", "A_t", "B"):
+            self.coef[k].x.array[:] = getattr(c, k)
+
+    def _inlet_wall_normals(self, xyz):
+        """Unit normals of the walls an inlet node lies on (list of (index array, normals (k,3)))."""
+        g = self.geo
+        tol = 1e-9 + 1e-6 * g.gap
+        out = []
+        for sgn in (-1.0, 1.0):
+            i = np.flatnonzero(np.abs(xyz[:, 0] - sgn * 0.5 * g.w_roll) < tol)
+            out.append((i, np.tile([sgn, 0.0, 0.0], (len(i), 1))))
+            hy = float(g.half_height(g.z_in))
+            i = np.flatnonzero(np.abs(xyz[:, 1] - sgn * hy) < tol)
+            if g.z_meet > g.z_in + 1e-12:       # chamber wall
+                n = np.tile([0.0, sgn, 0.0], (len(i), 1))
+            else:                               # roll surface
+                r = np.column_stack([0 * i, sgn * g.y_axis - xyz[i, 1], g.z_gap - xyz[i, 2]])
+                n = r / np.linalg.norm(r, axis=1)[:, None]
+            out.append((i, n))
+        return out
+
+    def _set_inlet(self, t):
+        vals = np.asarray(self.inlet(self.inlet_xyz, t), float).reshape(-1, 3).copy()
+        if not np.all(np.isfinite(vals)):
+            raise FlowSolverError(f"inlet velocity at t = {t:.6g} s contains non-finite values")
+        # the inlet nodes on a wall move along it (u·n = 0 there), else the first element row leaks through the wall
+        for i, n in self.inlet_wall_normals:
+            vals[i] -= np.sum(vals[i] * n, axis=1)[:, None] * n
+        self.u_in.x.array.reshape(-1, 3)[self.inlet_dofs] = vals
+        self.u_in.x.scatter_forward()
+
+    def _assemble(self, form):
+        import dolfinx
+        return self.comm.allreduce(dolfinx.fem.assemble_scalar(form))
+
+    def inlet_rate(self, t) -> float:
+        """∫_inlet u_z dA at time t from the inlet callable [m³/s] (volume rate of the powder at ρ_in)."""
+        self._set_inlet(t)
+        import dolfinx
+        import ufl
+        f = dolfinx.fem.form(ufl.dot(self.u_in, ufl.as_vector((0.0, 0.0, 1.0))) * self.ds(self.tags["inlet"]))
+        return self._assemble(f)
+
+    def check_feed(self, times) -> dict:
+        """Raise InletOverfeedError if the mean inlet mass flow exceeds ρ_ceiling A_gap ω_R R."""
+        q = float(np.mean([self.inlet_rate(t) for t in times]))
+        qmax = self.s.rho_ceiling * self.geo.gap * self.geo.w_roll * self.v_roll
+        rho_gap = self.s.rho_in * q / (self.geo.gap * self.geo.w_roll * self.v_roll)
+        if q * self.s.rho_in >= qmax:
+            raise InletOverfeedError(
+                f"inlet feed {q:.4g} m^3/s at relative density {self.s.rho_in} needs a ribbon density of {rho_gap:.3f} "
+                f"at the roll speed {self.v_roll:.4g} m/s through the gap {self.geo.gap} m x {self.geo.w_roll} m, "
+                f"above the allowed ceiling {self.s.rho_ceiling}: lower the inlet velocity or raise the roll speed")
+        if q <= 0:
+            raise InletOverfeedError(f"inlet volume rate {q:.4g} m^3/s must be positive (flow along +z)")
+        return {"inlet_volume_rate": q, "ribbon_density_estimate": rho_gap}
+
+    def diagnostics(self) -> dict:
+        q_in = -self._assemble(self._form_flux["inlet"])
+        q_out = self._assemble(self._form_flux["outlet"])
+        return {"mass_in": q_in, "mass_out": q_out, "mass_leak": self._assemble(self._form_leak),
+                "mass_total": self._assemble(self._form_mass)}
+
+    # ------------------------------------------------------------------ solves
+    def _newton(self) -> int:
+        snes = self.problem.solver
+        # absolute tolerance from the force scale max(B)·A_inlet: the residual's round-off floor sits ~1e-12 below it
+        bmax = self.comm.allreduce(float(np.max(self.coef["B"].x.array)), op=_max())
+        snes.setTolerances(atol=1e-10 * bmax * self.A_inlet, rtol=self.s.snes_rtol)
+        try:
+            self.problem.solve()
+        except Exception as exc:  # PETSc errors
+            raise FlowSolverError(f"Newton solve raised: {exc}") from exc
+        reason = snes.getConvergedReason()
+        its = snes.getIterationNumber()
+        if reason <= 0:
+            return -abs(reason) if reason != 0 else -99
+        if not np.all(np.isfinite(self.u.x.array)):
+            raise FlowSolverError("velocity contains non-finite values after a converged Newton solve")
+        return its
+
+    def _solve_velocity(self, passes: int) -> tuple[int, int]:
+        """Fixed-point passes on the lagged friction pressure; returns (Newton iterations, passes) or raises."""
+        total = 0
+        for k in range(passes):
+            self.u_lag.x.array[:] = self.u.x.array
+            its = self._newton()
+            if its < 0:
+                return its, k
+            total += its
+            du = self.u.x.petsc_vec.copy()
+            du.axpy(-1.0, self.u_lag.x.petsc_vec)
+            rel = du.norm() / max(self.u.x.petsc_vec.norm(), 1e-300)
+            if rel < 1e-4:
+                return total, k + 1
+        return total, passes
+
+    def initialise(self, t0: float = 0.0):
+        """First velocity solve at t0 with continuation in ε̇_0 from rate0_start down to the target."""
+        s = self.s
+        self.t = t0
+        self._set_inlet(t0)
+        self.u.x.array[:] = 0.0
+        ubar = self.u_in.x.array.reshape(-1, 3)[self.inlet_dofs].mean(axis=0) if len(self.inlet_dofs) else np.zeros(3)
+        ubar = self.comm.allreduce(ubar * len(self.inlet_dofs)) / max(self.comm.allreduce(len(self.inlet_dofs)), 1)
+        self.u.x.array.reshape(-1, 3)[:] = ubar
+        r0 = s.rate0_start_rel * self.rate_ref
+        n_cont = max(1, int(math.ceil(2 * math.log10(s.rate0_start_rel / s.rate0_rel)))) if s.rate0_start_rel > s.rate0_rel else 0
+        levels = list(np.geomspace(r0, self.rate0_target, n_cont + 1)) if n_cont else [self.rate0_target]
+        for lev in levels:
+            self.rate0.value = lev
+            self.v0.value = max(s.v0_rel, min(lev / self.rate_ref, 1.0)) * self.v_roll
+            its, k = self._solve_velocity(s.initial_passes)
+            if its < 0:
+                raise FlowSolverError(f"initial velocity solve failed at eps0 = {lev:.3g} 1/s: "
+                                      f"{_SNES_REASONS.get(its, its)}; try a larger rate0_start_rel or cv_rel")
+        self.started = True
+
+    def step(self, dt: float | None = None) -> StepReport:
+        """Advance ρ (and u) from t to t + dt, halving dt on Newton failure (up to max_cuts times)."""
+        import dolfinx
+        if not self.started:
+            self.initialise(self.t)
+        s = self.s
+        dt = s.dt if dt is None else dt
+        msgs = []
+        u_save = self.u.x.array.copy()
+        rho_save = self.rho.x.array.copy()
+        cuts, done, t_end = 0, 0.0, self.t + dt
+        its_total, passes_total = 0, 0
+        lo = hi = 0
+        h = dt
+        while done < dt * (1 - 1e-12):
+            h = min(h, t_end - (self.t))
+            self.dt_c.value = h
+            self.rho_n.x.array[:] = self.rho.x.array
+            # density with the current velocity, then the velocity with the new density
+            self.rho_problem.solve()
+            self.rho.x.scatter_forward()
+            r = self.rho.x.array
+            if not np.all(np.isfinite(r)):
+                raise FlowSolverError(f"relative density became non-finite at t = {self.t + h:.6g} s "
+                                      f"(velocity max {np.max(np.abs(self.u.x.array)):.3g} m/s)")
+            nl = int(np.sum(r < s.rho_floor))
+            nh = int(np.sum(r > s.rho_ceiling))
+            np.clip(r, s.rho_floor, s.rho_ceiling, out=r)
+            self._update_coefficients()
+            self._set_inlet(self.t + h)
+            its, k = self._solve_velocity(s.friction_passes)
+            if its < 0:
+                if cuts >= s.max_cuts:
+                    raise FlowSolverError(f"Newton failed at t = {self.t + h:.6g} s after {cuts} step cuts "
+                                          f"(dt = {h:.3g} s): {_SNES_REASONS.get(its, its)}")
+                cuts += 1
+                msg = (f"t = {self.t:.6g} s: Newton failed ({_SNES_REASONS.get(its, its)}), cutting the step "
+                       f"{h:.3g} -> {h / 2:.3g} s")
+                log.warning(msg)
+                msgs.append(msg)
+                self.u.x.array[:] = u_save
+                self.rho.x.array[:] = self.rho_n.x.array
+                self._update_coefficients()
+                h *= 0.5
+                continue
+            its_total += its
+            passes_total += k
+            lo += self.comm.allreduce(nl)
+            hi += self.comm.allreduce(nh)
+            self.t += h
+            done += h
+            u_save = self.u.x.array.copy()
+        rmin = self.comm.allreduce(float(np.min(self.rho.x.array)), op=_min())
+        rmax = self.comm.allreduce(float(np.max(self.rho.x.array)), op=_max())
+        rep = StepReport(self.t, dt, its_total, passes_total, cuts, lo, hi, rmin, rmax, msgs)
+        self.reports.append(rep)
+        return rep
+
+
+def _min():
+    from mpi4py import MPI
+    return MPI.MIN
+
+
+def _max():
+    from mpi4py import MPI
+    return MPI.MAX
+
+
+def _debug_opts() -> dict:
+    import os
+    return {"snes_monitor": None, "snes_linesearch_monitor": None} if os.environ.get("ROLLCOMP_SNES_MONITOR") else {}
