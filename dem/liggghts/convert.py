@@ -59,18 +59,21 @@ def plane_crossings(ids_a, z_a, ids_b, z_b, radius_b, plane_z, period_z: float |
 
 
 def throughput_from_frames(frames, plane_z, dt: float, period_z: float | None = None):
-    """(times (n-1,), volume_rate (n-1, n_planes), particle_count (n-1,), kinetic_energy (n-1,)) from frames.
+    """(times (n-1,), volume_rate (n-1, n_planes), particle_count (n-1,), kinetic_energy (n-1,)) from an iterable
+    of n frames in time order (consumed one at a time).
 
     dt is the LIGGGHTS time step (s): t = timestep · dt. Kinetic energy (J) = Σ ½ m v² + ½ (2/5 m r²) ω² at t_b.
     """
     if not dt > 0:
         raise ValueError(f"dt = {dt}: the LIGGGHTS time step must be > 0 (s)")
-    if len(frames) < 2:
-        raise ContractError(f"throughput needs at least two dumps, got {len(frames)}")
+    it = iter(frames)
+    first = next(it, None)
+    if first is None:
+        raise ContractError("throughput needs at least two dumps, got none")
     times, rates, count, ke = [], [], [], []
-    prev = frame_arrays(frames[0])
-    t_prev = frames[0].timestep * dt
-    for fr in frames[1:]:
+    prev = frame_arrays(first)
+    t_prev = first.timestep * dt
+    for fr in it:
         cur = frame_arrays(fr)
         t = fr.timestep * dt
         if t <= t_prev:
@@ -84,6 +87,8 @@ def throughput_from_frames(frames, plane_z, dt: float, period_z: float | None = 
         ke.append(0.5 * np.sum(m * np.sum(cur["velocity"] ** 2, 1)) +
                   0.5 * np.sum(0.4 * m * r ** 2 * np.sum(cur["omega"] ** 2, 1)))
         prev, t_prev = cur, t
+    if not times:
+        raise ContractError("throughput needs at least two dumps, got one")
     return np.array(times), np.array(rates).reshape(len(times), -1), np.array(count, float), np.array(ke)
 
 
@@ -97,14 +102,15 @@ def convert_dumps(dump_pattern, particles_path, *, dt: float, plane_z=None, thro
     """
     from pipeline.contracts.particles import ParticlesWriter  # lazy: the contract modules are the lead's
 
-    frames = list(iter_dumps(dump_pattern))
     if full_every < 1:
         raise ValueError(f"full_every = {full_every}: must be >= 1")
     if plane_band is not None and plane_z is None:
         raise ValueError("plane_band needs plane_z")
     attrs = {"engine": "LIGGGHTS", "source": str(dump_pattern), "dt": float(dt)}
+    n = 0
     with ParticlesWriter(particles_path, scene_text=scene_text, attrs=attrs) as w:
-        for k, fr in enumerate(frames):
+        for k, fr in enumerate(iter_dumps(dump_pattern)):
+            n += 1
             a = frame_arrays(fr)
             t = fr.timestep * dt
             if k % full_every == 0:
@@ -118,8 +124,8 @@ def convert_dumps(dump_pattern, particles_path, *, dt: float, plane_z=None, thro
             raise ValueError("throughput_path needs plane_z")
         from pipeline.contracts.throughput import write_throughput
 
-        times, rate, count, ke = throughput_from_frames(frames, plane_z, dt, period_z)
+        times, rate, count, ke = throughput_from_frames(iter_dumps(dump_pattern), plane_z, dt, period_z)
         write_throughput(Path(throughput_path), plane_z=np.asarray(plane_z, float), times=times, volume_rate=rate,
                          scene_text=scene_text, extra={"particle_count": count, "kinetic_energy": ke},
                          attrs={"engine": "LIGGGHTS"})
-    return len(frames)
+    return n

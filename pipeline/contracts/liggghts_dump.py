@@ -174,17 +174,32 @@ def read_dump(path) -> DumpFrame:
     return frames[0]
 
 
+def _first_timestep(path):
+    with open(path, encoding="ascii", errors="replace") as fh:
+        head = [fh.readline() for _ in range(2)]
+    if not head[0].startswith("ITEM: TIMESTEP"):
+        raise ContractError(f"LIGGGHTS dump {os.fspath(path)!s}, line 1: expected 'ITEM: TIMESTEP', found {head[0][:60]!r}")
+    try:
+        return int(head[1].strip())
+    except ValueError:
+        raise ContractError(f"LIGGGHTS dump {os.fspath(path)!s}, line 2: the timestep must be an integer") from None
+
+
 def iter_dumps(pattern) -> Iterator[DumpFrame]:
-    """Frames of every file matching the glob ``pattern``, sorted by timestep; duplicate timesteps are an error."""
-    paths = sorted(glob.glob(os.fspath(pattern)))
+    """Frames of every file matching the glob ``pattern``, in timestep order, read one file at a time.
+
+    Files are ordered by their first timestep (so ``dump.*.txt`` sorts numerically); the timesteps of the frames
+    must then strictly increase, otherwise (overlapping or repeated timesteps) :class:`ContractError` is raised.
+    """
+    paths = glob.glob(os.fspath(pattern))
     if not paths:
         raise ContractError(f"no LIGGGHTS dump file matches {os.fspath(pattern)!r}")
-    frames = []
-    for p in paths:
-        frames.extend(read_frames(p))
-    frames.sort(key=lambda f: f.timestep)
-    steps = [f.timestep for f in frames]
-    dup = {s for s in steps if steps.count(s) > 1} if len(set(steps)) != len(steps) else set()
-    if dup:
-        raise ContractError(f"LIGGGHTS dumps matching {os.fspath(pattern)!r} repeat timestep(s) {sorted(dup)[:5]}")
-    yield from frames
+    keyed = sorted((_first_timestep(p), p) for p in paths)
+    last = None
+    for _, p in keyed:
+        for frame in read_frames(p):
+            if last is not None and frame.timestep <= last:
+                raise ContractError(f"LIGGGHTS dumps matching {os.fspath(pattern)!r} repeat or reorder timestep(s): "
+                                    f"{frame.timestep} in {os.fspath(p)!s} after {last}")
+            last = frame.timestep
+            yield frame

@@ -78,5 +78,5 @@ def test_contract_error_is_value_error_and_missing_pattern(tmp_path):
         list(iter_dumps(tmp_path / "none.*.txt"))
     (tmp_path / "a.1.txt").write_text(frame(7, [row(1)]))
     (tmp_path / "a.2.txt").write_text(frame(7, [row(1)]))
-    with pytest.raises(ContractError, match="repeat timestep"):
+    with pytest.raises(ContractError, match="repeat or reorder"):
         list(iter_dumps(tmp_path / "a.*.txt"))
