@@ -13,10 +13,11 @@ For a point P = (ρ, φ, z) the squared distance to the cross-section at angle �
     f'(ψ) = 2 ρ s* sin Δ − 2 λ e       (envelope theorem; f is C¹),
     f''(ψ) = 2 ρ s* cos Δ − 2 ρ² sin² Δ [s* not clamped] + 2 λ² [|u| > t/2].
 The distance to the solid is min_ψ sqrt(f(ψ)); flanks, rim, edges and end faces all come out of this one expression
-(the end faces are the cross-sections at ψ_s, ψ_e, i.e. the window bounds). The minimum is searched near the turns
+(the end faces are the cross-sections at ψ_s, ψ_e, i.e. the window bounds). A window is skipped when the axial gap
+from z to its band, |z − z_h(c)| − |λ| π/2 − t/2, already exceeds the sphere radius (contacts) or the best distance. The minimum is searched near the turns
 ψ = φ + 2πk that bracket the point axially (k0 = round((ψ_c − φ)/2π), ψ_c = (z − z_ref)/λ, and its neighbour on the
-other side), each in the window |Δ| <= π/2, by Newton's method safeguarded by bisection on f', started from the
-linearised solution Δ0 = λ e0 / (ρ s + λ²). A centre inside the blade gets a negative distance: minus the depth to
+other side), each in the window |Δ| <= π/2, by Newton's method (bracketed Newton-bisection on f' as a fallback), started from the
+linearised solution Δ0 = λ e0 / (ρ s + λ²), to a step below 1e-12 rad (2e-14 m at the blade tip). A centre inside the blade gets a negative distance: minus the depth to
 the nearest face, with the flank depth to first order, (t/2 − |u|) ρ / sqrt(ρ² + λ²).
 Lengths in m, angles in rad.
 """
@@ -64,6 +65,33 @@ def _fprime(RS, RB, th, lam, zr, rho, phi, z, psi, second):
 
 
 @njit(cache=True, inline="always")
+def _fgh(RS, RB, th, lam, zr, rho, phi, z, psi):
+    """(f, f', f'') at ψ."""
+    d = psi - phi
+    cd = math.cos(d)
+    sd = math.sin(d)
+    s = rho * cd
+    h = 0.0
+    if s < RS:
+        s = RS
+    elif s > RB:
+        s = RB
+    else:
+        h = -2.0 * rho * rho * sd * sd
+    u = z - zr - lam * psi
+    if u > th:
+        e = u - th
+        h += 2.0 * lam * lam
+    elif u < -th:
+        e = u + th
+        h += 2.0 * lam * lam
+    else:
+        e = 0.0
+    f = max(rho * rho + s * s - 2.0 * rho * s * cd, 0.0) + e * e
+    return f, 2.0 * rho * s * sd - 2.0 * lam * e, h + 2.0 * rho * s * cd
+
+
+@njit(cache=True, inline="always")
 def _f(RS, RB, th, lam, zr, rho, phi, z, psi):
     d = psi - phi
     cd = math.cos(d)
@@ -75,7 +103,25 @@ def _f(RS, RB, th, lam, zr, rho, phi, z, psi):
 
 @njit(cache=True)
 def helicoid_turn_min(RS, RB, th, lam, zr, rho, phi, z, lo, hi, x0):
-    """ψ* minimising f over [lo, hi] (safeguarded Newton from x0), and f(ψ*)."""
+    """ψ* minimising f over [lo, hi], and f(ψ*): Newton from x0; bracketed Newton-bisection if it leaves."""
+    x = min(max(x0, lo), hi)
+    for _ in range(8):
+        f, g, h = _fgh(RS, RB, th, lam, zr, rho, phi, z, x)
+        if h <= 0.0:
+            break
+        step = -g / h
+        if abs(step) <= 1e-12:
+            return x, f
+        xn = x + step
+        if xn < lo or xn > hi:
+            break
+        x = xn
+    return _bracketed_min(RS, RB, th, lam, zr, rho, phi, z, lo, hi, x)
+
+
+@njit(cache=True)
+def _bracketed_min(RS, RB, th, lam, zr, rho, phi, z, lo, hi, x0):
+    """Safeguarded Newton-bisection on f' over [lo, hi] (end minima included)."""
     ga, _ = _fprime(RS, RB, th, lam, zr, rho, phi, z, lo, False)
     gb, _ = _fprime(RS, RB, th, lam, zr, rho, phi, z, hi, False)
     if ga >= 0.0 and gb <= 0.0:
@@ -93,7 +139,7 @@ def helicoid_turn_min(RS, RB, th, lam, zr, rho, phi, z, lo, hi, x0):
     x = x0
     if not (a < x < b):
         x = 0.5 * (a + b)
-    for _ in range(60):
+    for _ in range(80):
         g, h = _fprime(RS, RB, th, lam, zr, rho, phi, z, x, True)
         if g > 0.0:
             b = x
@@ -101,11 +147,17 @@ def helicoid_turn_min(RS, RB, th, lam, zr, rho, phi, z, lo, hi, x0):
             a = x
         else:
             break
-        xn = x - g / h if h > 0.0 else 0.5 * (a + b)
-        if not (a < xn < b):
+        if h > 0.0:
+            step = -g / h
+            if abs(step) <= 1e-12:
+                x = min(max(x + step, lo), hi)
+                break
+            xn = x + step
+            if not (a < xn < b):
+                xn = 0.5 * (a + b)
+        else:
             xn = 0.5 * (a + b)
-        if abs(xn - x) <= 1e-14 * (1.0 + abs(x)) or b - a <= 1e-14 * (1.0 + abs(x)):
-            x = xn
+        if b - a <= 1e-12:
             break
         x = xn
     return x, _f(RS, RB, th, lam, zr, rho, phi, z, x)
@@ -174,10 +226,16 @@ def _candidates(lam, ps, pe, zr, phi, z):
 
 
 @njit(cache=True, inline="always")
-def _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c):
+def _window_bound(th, lam, zr, z, c):
+    """Lower bound of the distance to the blade part in the window |ψ − c| <= π/2: axial gap to its z-range."""
+    return max(abs(z - zr - lam * c) - abs(lam) * 0.5 * math.pi - th, 0.0)
+
+
+@njit(cache=True, inline="always")
+def _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c, cutoff):
     lo = max(c - 0.5 * math.pi, ps)
     hi = min(c + 0.5 * math.pi, pe)
-    if lo > hi:
+    if lo > hi or _window_bound(th, lam, zr, z, c) >= cutoff:
         return False, 0.0, math.inf
     s = min(max(rho, RS), RB)
     u = z - zr - lam * c
@@ -206,7 +264,7 @@ def helicoid_distance(par, x, y, z):
     best = math.inf
     for j in range(n):
         c = c0 if j == 0 else (c1 if j == 1 else c2)
-        ok, psi, f = _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c)
+        ok, psi, f = _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c, math.sqrt(best))
         if ok and f < best:
             best = f
     return math.sqrt(best)
@@ -244,7 +302,7 @@ def helicoid_contacts(par, x, y, z, r, out_overlap, out_normal, out_key):
     psi_prev = math.nan
     for j in range(n):
         c = c0 if j == 0 else (c1 if j == 1 else c2)
-        ok, psi, f = _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c)
+        ok, psi, f = _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c, r)
         if not ok or f >= r2 or abs(psi - psi_prev) < 1e-9:
             continue
         psi_prev = psi

@@ -1,7 +1,9 @@
 """Compiled wall arrays: the flat, Numba-friendly layout shared by every wall kernel.
 
-``WallSet.compile()`` returns a :class:`WallArrays` namedtuple of NumPy arrays (structure of arrays, one row per wall
-``w``; no Python objects). Every kernel takes it as its first argument. All lengths in m, times in s, angles in rad,
+``WallSet.compile()`` returns a :class:`WallArrays`: a Numba StructRef (one reference-counted object) holding NumPy
+arrays (structure of arrays, one row per wall ``w``; no Python objects). Every kernel takes it as its first argument.
+A StructRef, not a namedtuple: Numba increfs every member of a tuple argument at each call, which cost ~1 µs per call
+for these 32 arrays (measured), against ~15 ns for the StructRef. All lengths in m, times in s, angles in rad,
 angular velocities in rad/s.
 
 Per wall ``w`` (``nw`` walls):
@@ -63,9 +65,11 @@ between steps, so a compiled force kernel sees the change without recompiling.
 """
 from __future__ import annotations
 
-from collections import namedtuple
+from numba import njit
+from numba.core import types
+from numba.experimental import structref
 
-__all__ = ["WallArrays", "FIELDS", "PLANE", "RECTANGLE", "REVOLUTION", "SOLID_CYLINDER", "HELICOID", "MESH",
+__all__ = ["WallArrays", "WallArraysType", "FIELDS", "PLANE", "RECTANGLE", "REVOLUTION", "SOLID_CYLINDER", "HELICOID", "MESH",
            "KIND_NAMES", "NPAR", "MAXSEG", "WallInputError"]
 
 PLANE = 0
@@ -85,7 +89,55 @@ FIELDS = ("kind", "material", "origin", "basis", "par", "rot_c", "rot_k", "sched
           "tri_x", "tri_v", "tri_patch", "mesh_tri0", "mesh_ntri", "grid_lo", "grid_h", "grid_n", "grid_c0",
           "cell_start", "cell_items", "cell_far", "mesh_lo", "mesh_hi")
 
-WallArrays = namedtuple("WallArrays", FIELDS)
+
+
+@structref.register
+class WallArraysType(types.StructRef):
+    """Numba type of :class:`WallArrays`."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class WallArrays(structref.StructRefProxy):
+    """Compiled walls (fields: ``FIELDS``, see the module docstring); build with ``WallSet.compile()``.
+
+    Python-side attribute access returns the very arrays held by the StructRef (edit them in place)."""
+
+    def __new__(cls, *args, **kwargs):
+        if kwargs:
+            args = tuple(args) + tuple(kwargs[f] for f in FIELDS[len(args):])
+        if len(args) != len(FIELDS):
+            raise TypeError(f"WallArrays needs {len(FIELDS)} arrays ({', '.join(FIELDS)})")
+        obj = _make(*args)
+        obj._arrays = dict(zip(FIELDS, args))
+        return obj
+
+
+structref.define_constructor(WallArrays, WallArraysType, list(FIELDS))
+structref.define_boxing(WallArraysType, WallArrays)
+
+
+def _field(name):
+    def get(self):
+        try:
+            return self._arrays[name]
+        except AttributeError:  # an instance boxed from jit code: ask the jit getter
+            return _getters[name](self)
+    return property(get)
+
+
+_getters = {}
+for _f in FIELDS:
+    setattr(WallArrays, _f, _field(_f))
+    exec(f"def _g(s):\n    return s.{_f}\n", globals())
+    _getters[_f] = njit(_g)  # noqa: F821 (defined by exec), compiled only if ever used
+del _f
+
+
+@njit(cache=True)
+def _make(*args):
+    return WallArrays(*args)
 
 
 class WallInputError(ValueError):
