@@ -62,6 +62,7 @@ class FlowSettings:
     initial_passes: int = 3
     max_cuts: int = 4
     linear_solver: str = "mumps"
+    outlet: str = "ribbon_speed"     # or "traction_free"
 
     def __post_init__(self):
         for name, (lo, hi, what) in _RANGES.items():
@@ -75,5 +76,8 @@ class FlowSettings:
         if self.rate0_start_rel < self.rate0_rel:
             raise FlowSettingsError(f"FlowSettings.rate0_start_rel = {self.rate0_start_rel} must be >= rate0_rel = "
                                     f"{self.rate0_rel}")
+        if self.outlet not in ("ribbon_speed", "traction_free"):
+            raise FlowSettingsError(f"FlowSettings.outlet = {self.outlet!r}: allowed 'ribbon_speed' (u_z = ω_R R at "
+                                    "the minimum gap), 'traction_free'")
         if self.linear_solver not in ("mumps", "gamg"):
             raise FlowSettingsError(f"FlowSettings.linear_solver = {self.linear_solver!r}: allowed 'mumps', 'gamg'")

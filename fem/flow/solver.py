@@ -7,7 +7,8 @@ Momentum (quasi-static, inertia neglected), weak form for all v with v = 0 on th
 
 with σ from stress.py (DPC cap, associated flow, regularised by ε̇_0 and c_v), n the exact analytic normal of each
 wall (roll cylinders, seal and chamber planes), v_w = ω × (x − x_axis) on the rolls and 0 on seals and walls.
-Inlet: u = u_in(x, y, t) (all three components), outlet (minimum gap): traction free.
+Inlet: u = u_in(x, y, t) (all three components, the normal component of a wall removed on the inlet edge nodes);
+outlet (minimum gap): u_z = ω_R R, tangential traction free ("ribbon_speed", default) or traction free.
 
 Mass (backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
     ∫ [(ρ − ρ_n)/Δt w − ρ u·∇w] dx + ∫_{in ∪ out} ρ u·n w ds + ∫ τ (u·∇w) [(ρ − ρ_n)/Δt + ∇·(ρu)] dx = 0,
@@ -162,6 +163,11 @@ class NipFlow:
         self.inlet_xyz = V.tabulate_dof_coordinates()[self.inlet_dofs]
         self.inlet_wall_normals = self._inlet_wall_normals(self.inlet_xyz)
         self.bc_u = dolfinx.fem.dirichletbc(self.u_in, self.inlet_dofs)
+        bcs_u = [self.bc_u]
+        if s.outlet == "ribbon_speed":
+            # the ribbon leaves the minimum gap with the roll surface speed (u_z = ω_R R), u_x, u_y traction free
+            out_dofs = dolfinx.fem.locate_dofs_topological(V.sub(2), fdim, facet_tags.find(T["outlet"]))
+            bcs_u.append(dolfinx.fem.dirichletbc(PETSc.ScalarType(self.v_roll), out_dofs, V.sub(2)))
         rdofs = dolfinx.fem.locate_dofs_topological(Q, fdim, inlet_facets)
         self.bc_rho = dolfinx.fem.dirichletbc(PETSc.ScalarType(s.rho_in), rdofs, Q)
 
@@ -174,7 +180,7 @@ class NipFlow:
                          "ksp_gmres_restart": 200})
         NonlinearProblem = dolfinx.fem.petsc.NonlinearProblem
         self._prefix = f"nipflow_{id(self)}_"
-        self.problem = NonlinearProblem(F, self.u, bcs=[self.bc_u], petsc_options_prefix=self._prefix,
+        self.problem = NonlinearProblem(F, self.u, bcs=bcs_u, petsc_options_prefix=self._prefix,
                                         petsc_options=opts, form_compiler_options={"scalar_type": np.float64})
         if s.linear_solver == "gamg":
             self._set_near_nullspace()

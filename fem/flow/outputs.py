@@ -1,0 +1,155 @@
+"""Nip outputs from a flow state: roll contact pressure, ribbon density, traces A/B, nip and neutral angle, force and
+torque per roll.  Identical on any number of MPI ranks (point values and integrals are reduced over ranks).
+
+* contact pressure p = −n·σ(u)·n with the analytic roll normal n, L2-projected (lumped) onto P1 and sampled on the
+  roll surface at (x, θ): θ is the roll angle from the gap (0 at the minimum gap, > 0 upstream),
+  z = z_gap − R sin θ, |y| = y_axis − R cos θ;
+* ribbon density: ρ at the minimum gap (z = z_gap, y = 0) over x;
+* traces A and B at x = ∓(w_R/2 − 5 mm): peak over θ of the mean of both rolls' pressures; ρ at the gap;
+* slip s = (u − v_roll)·t (t the roll surface direction, along the flow): neutral angle = the most upstream θ where
+  s ≥ 0 (material as fast as the roll, the friction reverses), nip angle = the most upstream θ where s ≥ −f v_R
+  (onset of the quasi-stick zone, f = nip_slip_fraction), both on x = 0, mean of the two rolls, linear interpolation;
+* force on each roll F = ∫ (p n − τ) ds, τ the Coulomb traction on the powder, torque T_x = ∫ [r × (p n − τ)]_x ds
+  about the roll axis (N, N·m; sign: the separating force of the upper roll is +y).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .sampling import PointSampler
+
+__all__ = ["NipProbe", "AB_OFFSET"]
+
+AB_OFFSET = 0.005   # m, A and B lie 5 mm from the seals (thesis 3.5.2)
+
+
+def _first_crossing(theta_desc, s, level):
+    """Largest θ (scanning from upstream, θ descending) where s first reaches ``level``; linear interpolation."""
+    for i in range(len(theta_desc)):
+        if s[i] >= level:
+            if i == 0:
+                return float(theta_desc[0])
+            t0, t1, s0, s1 = theta_desc[i - 1], theta_desc[i], s[i - 1], s[i]
+            return float(t0 + (level - s0) * (t1 - t0) / (s1 - s0))
+    return 0.0
+
+
+class NipProbe:
+    def __init__(self, flow, nx: int = 21, na: int = 25, nip_slip_fraction: float = 0.05):
+        import dolfinx
+        import ufl
+
+        self.flow = flow
+        geo = flow.geo
+        self.geo = geo
+        R = geo.radius
+        eps_w = 1e-7 * geo.w_roll
+        self.x = np.linspace(-0.5 * geo.w_roll + eps_w, 0.5 * geo.w_roll - eps_w, nx)
+        z_lo = max(geo.z_in, geo.z_meet)
+        self.theta_max = float(np.arcsin(min((geo.z_gap - z_lo) / R, 1.0)))
+        self.roll_angle = np.linspace(0.0, self.theta_max, na)
+        self.f_nip = nip_slip_fraction
+        self.x_A = -0.5 * geo.w_roll + AB_OFFSET
+        self.x_B = 0.5 * geo.w_roll - AB_OFFSET
+        inset = 1e-4 * geo.gap
+        th = np.clip(self.roll_angle, 1e-6 * self.theta_max, self.theta_max * (1 - 1e-5))
+        pts = {}
+        for side, name in ((1, "upper"), (-1, "lower")):
+            xs = np.concatenate([self.x, [self.x_A, self.x_B]])
+            X, T = np.meshgrid(xs, th, indexing="xy")           # (na, nx+2)
+            Y = side * (geo.y_axis - (R + inset) * np.cos(T))
+            Z = geo.z_gap - (R + inset) * np.sin(T)
+            pts[name] = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+        self.samplers = {k: PointSampler(flow.mesh, v, f"roll {k} sample") for k, v in pts.items()}
+        self.pts = pts
+        zg = geo.z_gap - 1e-4 * geo.gap
+        gp = np.column_stack([np.concatenate([self.x, [self.x_A, self.x_B]]), np.zeros(nx + 2), np.full(nx + 2, zg)])
+        self.gap_sampler = PointSampler(flow.mesh, gp, "gap sample")
+        # lumped L2 projection of −σ_nn of each roll onto P1
+        Q = flow.Q
+        w = ufl.TestFunction(Q)
+        self._lump = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(w * flow.dx))
+        self._lump.ghostUpdate(addv=_add(), mode=_rev())
+        sig = flow.sigma(flow.u)
+        self.p_fun, self._p_forms = {}, {}
+        for name in ("upper", "lower"):
+            n = flow.normals[f"{name}_roll"]
+            self.p_fun[name] = dolfinx.fem.Function(Q, name=f"pressure_{name}_roll")
+            self._p_forms[name] = dolfinx.fem.form(-ufl.dot(n, ufl.dot(sig, n)) * w * flow.dx)
+        # force and torque per roll
+        T = flow.tags
+        x = flow.x_ufl
+        self._ft_forms = {}
+        mu = flow.s.mu_roll
+        for side, name in ((1, "upper"), (-1, "lower")):
+            key = f"{name}_roll"
+            n, vw, pn = flow.normals[key], flow.wall_speed[key], flow.pn_lag[key]
+            p = -ufl.dot(n, ufl.dot(sig, n))
+            sl = flow.u - vw
+            st = sl - ufl.dot(sl, n) * n
+            tau = -mu * pn * st / ufl.sqrt(ufl.dot(st, st) + flow.v0 ** 2)
+            f = p * n - tau
+            r = ufl.as_vector((0.0, x[1] - side * geo.y_axis, x[2] - geo.z_gap))
+            torque = ufl.cross(r, f)[0]
+            ds = flow.ds(T[key])
+            self._ft_forms[name] = [dolfinx.fem.form(f[i] * ds) for i in range(3)] + [dolfinx.fem.form(torque * ds)]
+
+    def _project(self, name):
+        import dolfinx
+        b = dolfinx.fem.petsc.assemble_vector(self._p_forms[name])
+        b.ghostUpdate(addv=_add(), mode=_rev())
+        f = self.p_fun[name]
+        f.x.petsc_vec.pointwiseDivide(b, self._lump)
+        f.x.scatter_forward()
+        b.destroy()
+        return f
+
+    def sample(self) -> dict:
+        """All outputs of the current state (numpy arrays/floats, the same on every rank)."""
+        import dolfinx
+        fl, geo = self.flow, self.geo
+        nx, na = len(self.x), len(self.roll_angle)
+        out = {}
+        slips = {}
+        for side, name in ((1, "upper"), (-1, "lower")):
+            p = self.samplers[name](self._project(name)).reshape(na, nx + 2)
+            out[f"pressure_{name}"] = p[:, :nx]
+            out[f"pressure_{name}_AB"] = p[:, nx:]
+            u = self.samplers[name](fl.u).reshape(na, nx + 2, 3)
+            P = self.pts[name].reshape(na, nx + 2, 3)
+            om = np.array([-side * fl.s.omega_roll, 0.0, 0.0])
+            r = P - np.array([0.0, side * geo.y_axis, geo.z_gap])
+            vr = np.cross(om, r)
+            t = vr / np.linalg.norm(vr, axis=-1)[..., None]
+            slips[name] = np.sum((u - vr) * t, axis=-1)          # (na, nx+2)
+            F = [fl.comm.allreduce(dolfinx.fem.assemble_scalar(f)) for f in self._ft_forms[name]]
+            out[f"force_{name}"] = np.array(F[:3])
+            out[f"torque_{name}"] = float(F[3])
+        rho = self.gap_sampler(fl.rho)
+        out["density_gap"] = rho[:nx]
+        pm = 0.5 * (out["pressure_upper_AB"] + out["pressure_lower_AB"])
+        out["pressure_A"], out["pressure_B"] = float(np.max(pm[:, 0])), float(np.max(pm[:, 1]))
+        out["density_A"], out["density_B"] = float(rho[nx]), float(rho[nx + 1])
+        # nip / neutral angle on the centre line (interpolate the slip to x = 0)
+        th_desc = self.roll_angle[::-1]
+        vR = fl.v_roll
+        nips, neutrals = [], []
+        for name in ("upper", "lower"):
+            s0 = np.array([np.interp(0.0, self.x, row) for row in slips[name][:, :nx]])[::-1]
+            nips.append(_first_crossing(th_desc, s0, -self.f_nip * vR))
+            neutrals.append(_first_crossing(th_desc, s0, 0.0))
+        out["nip_angle"] = float(np.mean(nips))
+        out["neutral_angle"] = float(np.mean(neutrals))
+        out["slip_upper"] = slips["upper"][:, :nx]
+        out["peak_pressure"] = float(max(np.max(out["pressure_upper"]), np.max(out["pressure_lower"])))
+        return out
+
+
+def _add():
+    from petsc4py import PETSc
+    return PETSc.InsertMode.ADD
+
+
+def _rev():
+    from petsc4py import PETSc
+    return PETSc.ScatterMode.REVERSE

@@ -1,0 +1,266 @@
+"""FEM stage: scene + inlet fields -> nip.h5, fields (VTX), metrics.json.
+
+``run(scene, outdir, inlet=None) -> metrics``: ``inlet`` is the path of ``inlet_fields.h5`` (CG stage) or None for a
+uniform inlet (``effects.fem.inlet: uniform``).  The numerical core takes a :class:`FEMSettings` record; the only
+scene-aware code is :func:`settings_from_scene`.  Results are identical on any number of MPI ranks; files are written
+on rank 0.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import h5py  # noqa: F401  -- before dolfinx: the dolfinx wheel's HDF5 breaks a later h5py import
+import numpy as np
+
+__all__ = ["FEMSettings", "settings_from_scene", "run", "run_settings", "uniform_inlet", "periodic_inlet",
+           "FEMInputError"]
+
+
+class FEMInputError(ValueError):
+    """A FEM stage input is out of range."""
+
+
+@dataclass(frozen=True)
+class FEMSettings:
+    """Everything the FEM stage needs (SI units)."""
+    geometry: "object" = None            # meshes.nip_mesh.NipGeometry
+    mesh: "object" = None                # meshes.nip_mesh.NipMeshParams
+    flow: "object" = None                # fem.flow.FlowSettings
+    period: float = 1.25                 # s, screw period T_S (for the phase of a periodic inlet)
+    t_end: float = 5.0                   # s, simulated time
+    record_from: float = 0.0             # s, first recorded time
+    n_x_out: int = 21                    # output grid across the width
+    n_angle_out: int = 25                # output grid over the roll angle
+    uniform_velocity: float | None = None  # m/s, uniform inlet speed (None: from ribbon_density_target)
+    ribbon_density_target: float = 0.6   # ribbon density the default uniform inlet speed aims at (mass balance)
+    trace_offset: float = 0.005          # m, A and B from the seals
+    fields_every: int = 6                # write the VTX fields every n steps (0: only the last)
+
+    def __post_init__(self):
+        from fem.flow import FlowSettings
+        from meshes.nip_mesh import NipGeometry, NipMeshParams
+        if self.geometry is None:
+            object.__setattr__(self, "geometry", NipGeometry())
+        if self.mesh is None:
+            object.__setattr__(self, "mesh", NipMeshParams())
+        if self.flow is None:
+            object.__setattr__(self, "flow", FlowSettings())
+        for name, lo, hi in (("period", 1e-4, 1e4), ("t_end", 1e-6, 1e5), ("ribbon_density_target", 0.05, 0.99),
+                             ("trace_offset", 0.0, 1.0)):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and lo <= v <= hi):
+                raise FEMInputError(f"FEMSettings.{name} = {v!r}: allowed {lo} ... {hi}")
+        if not 2 * self.trace_offset < self.geometry.w_roll:
+            raise FEMInputError(f"FEMSettings.trace_offset = {self.trace_offset} m must be below half the roll width "
+                                f"{self.geometry.w_roll / 2} m")
+        for name in ("n_x_out", "n_angle_out"):
+            if int(getattr(self, name)) < 2:
+                raise FEMInputError(f"FEMSettings.{name} = {getattr(self, name)!r}: at least 2")
+
+
+def settings_from_scene(scene) -> FEMSettings:
+    """Map a B050H scene onto FEMSettings (see docs/fem-flow.md for the keys and units)."""
+    from fem.flow import FlowSettings
+    from meshes.nip_mesh import NipGeometry, NipMeshParams
+
+    dev = scene.device
+    if getattr(dev, "kind", None) != "b050h":
+        raise FEMInputError(f"device.kind = {getattr(dev, 'kind', None)!r}: the FEM stage needs the 'b050h' device "
+                            "(rolls)")
+    r, pl, fs = dev.rolls, dev.planes, scene.fem
+    geo = NipGeometry(d_roll=r.diameter, w_roll=r.width, gap=r.gap_fem, w_chamber=dev.chamber.width,
+                      z_in=pl.z1, z_gap=pl.z4)
+    h = fs.mesh.size
+    h_gap = fs.mesh.size * fs.mesh.refinement
+    mp = NipMeshParams(n_z=max(4, math.ceil((geo.z_gap - geo.z_in) / h)), n_y=max(2, math.ceil(geo.gap / h_gap)),
+                       n_x=max(2, math.ceil(geo.w_roll / h)))
+    period = 2 * math.pi / dev.screw.omega if hasattr(dev.screw, "omega") else 60.0 / dev.screw.omega_rpm
+    eff = scene.effects.fem
+    v_roll = r.omega * r.diameter / 2
+    rate_ref = v_roll / r.gap_fem
+    flow = FlowSettings(omega_roll=r.omega, mu_roll=fs.roll_friction if eff.roll_friction == "coulomb" else 0.0,
+                        mu_seal=fs.seal_friction if eff.seal_friction == "coulomb" else 0.0,
+                        rho_in=fs.inlet_density, rate0_rel=min(max(fs.strain_rate_reg / rate_ref, 3e-2), 1.0),
+                        rate0_start_rel=1.0, dt=period / fs.steps_per_period)
+    return FEMSettings(geometry=geo, mesh=mp, flow=flow, period=period, t_end=fs.n_periods * period,
+                       uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset)
+
+
+def uniform_inlet(speed: float):
+    """Inlet callable u = (0, 0, speed)."""
+    def f(points, t):
+        p = np.asarray(points, float)
+        out = np.zeros((len(p), 3))
+        out[:, 2] = speed
+        return out
+    return f
+
+
+def periodic_inlet(speed: float, amplitude: float, period: float, width: float):
+    """Analytic screw-like inlet: u_z = speed (1 + amplitude sin(2π t/T_S − π x/w)), a lateral wave over the width
+    travelling with the screw period (amplitude < 1)."""
+    def f(points, t):
+        p = np.asarray(points, float)
+        out = np.zeros((len(p), 3))
+        out[:, 2] = speed * (1.0 + amplitude * np.sin(2 * np.pi * t / period - np.pi * p[:, 0] / width))
+        return out
+    return f
+
+
+def _default_speed(st: FEMSettings) -> float:
+    g = st.geometry
+    a_in = float(g.area(g.z_in))
+    v_roll = st.flow.omega_roll * g.radius
+    return st.ribbon_density_target * g.gap * g.w_roll * v_roll / (st.flow.rho_in * a_in)
+
+
+def _cg_inlet(path):
+    from coarse_grain.keys import InletInterpolator
+    from pipeline.contracts.inlet_fields import read_inlet_fields
+    interp = InletInterpolator(read_inlet_fields(path), outside="clamp")
+
+    def f(points, t):
+        p = np.asarray(points, float)
+        return interp.velocity(p[:, :2], t)
+    return f, interp.period
+
+
+def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm=None) -> dict:
+    """Build the mesh, march to t_end, write outputs to ``outdir`` (if given) and return the metrics."""
+    import dolfinx_solver  # noqa: F401
+    from mpi4py import MPI
+
+    from fem.flow import NipFlow, table_from_material
+    from fem.flow.march import march
+    from fem.flow.outputs import NipProbe
+    from meshes.nip_mesh import build_nip_mesh
+
+    comm = comm or MPI.COMM_WORLD
+    mesh, ft = build_nip_mesh(st.geometry, st.mesh, comm)
+    flow = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(), inlet)
+    feed = flow.check_feed(np.linspace(0.0, st.period, 8, endpoint=False))
+    probe = NipProbe(flow, nx=st.n_x_out, na=st.n_angle_out)
+    import fem.flow.outputs as fo
+    probe.x_A = -0.5 * st.geometry.w_roll + st.trace_offset if st.trace_offset != fo.AB_OFFSET else probe.x_A
+    writers = _open_writers(flow, outdir) if outdir is not None else None
+    k = [0]
+
+    def cb(fl):
+        k[0] += 1
+        if writers and st.fields_every and k[0] % st.fields_every == 0:
+            for w in writers:
+                w.write(fl.t)
+
+    res = march(flow, probe, st.t_end, st.record_from, callback=cb)
+    if writers:
+        for w in writers:
+            w.write(flow.t)
+            w.close()
+    metrics = _metrics(st, flow, res, feed)
+    if outdir is not None:
+        _write_outputs(st, probe, res, metrics, Path(outdir), scene_text, comm)
+    res["probe_x"] = probe.x
+    res["roll_angle"] = probe.roll_angle
+    metrics["_series"] = res
+    return metrics
+
+
+def _open_writers(flow, outdir):
+    from dolfinx.io import VTXWriter
+    outdir = Path(outdir)
+    if flow.comm.rank == 0:
+        outdir.mkdir(parents=True, exist_ok=True)
+    flow.comm.barrier()
+    return [VTXWriter(flow.comm, str(outdir / "velocity.bp"), [flow.u], engine="BP4"),
+            VTXWriter(flow.comm, str(outdir / "density.bp"), [flow.rho], engine="BP4")]
+
+
+def _periodic_stats(t, y, period):
+    """Mean, amplitude and phase of a least-squares sinusoid with the given period (for metrics)."""
+    if len(t) < 4:
+        return {"mean": float(np.mean(y)) if len(y) else float("nan"), "amplitude": 0.0}
+    A = np.column_stack([np.ones_like(t), np.sin(2 * np.pi * t / period), np.cos(2 * np.pi * t / period)])
+    c, *_ = np.linalg.lstsq(A, y, rcond=None)
+    return {"mean": float(c[0]), "amplitude": float(np.hypot(c[1], c[2])),
+            "phase_rad": float(np.arctan2(c[2], c[1]))}
+
+
+def _metrics(st, flow, res, feed) -> dict:
+    t = res["times"]
+    last = slice(max(0, len(t) - max(1, int(round(st.period / st.flow.dt)))), None)   # last period
+    m = {
+        "n_cells": int(flow.mesh.topology.index_map(3).size_global),
+        "n_velocity_dofs": int(flow.V.dofmap.index_map.size_global * 3),
+        "mpi_ranks": int(flow.comm.size),
+        "t_end_s": float(flow.t), "dt_s": float(st.flow.dt), "period_s": float(st.period),
+        "inlet_volume_rate_m3_s": feed["inlet_volume_rate"],
+        "ribbon_density_estimate": feed["ribbon_density_estimate"],
+        "mass_in_last_period": float(np.mean(res["mass_in"][last])),
+        "mass_out_last_period": float(np.mean(res["mass_out"][last])),
+        "peak_pressure_Pa": float(np.mean(res["peak_pressure"][last])),
+        "nip_angle_deg": float(np.degrees(np.mean(res["nip_angle"][last]))),
+        "neutral_angle_deg": float(np.degrees(np.mean(res["neutral_angle"][last]))),
+        "roll_force_upper_N": [float(v) for v in np.mean(res["force_upper"][last], axis=0)],
+        "roll_force_lower_N": [float(v) for v in np.mean(res["force_lower"][last], axis=0)],
+        "roll_torque_upper_Nm": float(np.mean(res["torque_upper"][last])),
+        "roll_torque_lower_Nm": float(np.mean(res["torque_lower"][last])),
+        "ribbon_density_mean": float(np.mean(res["density_gap"][last])),
+        "newton_iterations_total": int(np.sum(res["newton_its"])),
+        "step_cuts": int(np.sum(res["cuts"])),
+        "density_clipped_low": int(np.sum(res["clipped_low"])),
+        "density_clipped_high": int(np.sum(res["clipped_high"])),
+        "solver_messages": list(res["messages"]),
+        "wall_time_march_s": float(res["wall_time"]),
+    }
+    mi, mo = m["mass_in_last_period"], m["mass_out_last_period"]
+    m["mass_balance_rel_error"] = float(abs(mi - mo) / mi) if mi else float("nan")
+    for k in ("pressure_A", "pressure_B", "density_A", "density_B"):
+        m[k] = _periodic_stats(t[last], res[k][last], st.period)
+    return m
+
+
+def _write_outputs(st, probe, res, metrics, outdir, scene_text, comm):
+    if comm.rank != 0:
+        return
+    from pipeline.contracts.nip import NipData, write_nip  # lazy: ground floor
+    outdir.mkdir(parents=True, exist_ok=True)
+    extra = {"nip_angle": res["nip_angle"], "neutral_angle": res["neutral_angle"],
+             "force_upper": res["force_upper"], "force_lower": res["force_lower"],
+             "torque_upper": res["torque_upper"], "torque_lower": res["torque_lower"],
+             "mass_in": res["mass_in"], "mass_out": res["mass_out"]}
+    units = {"nip_angle": "rad", "neutral_angle": "rad", "force_upper": "N", "force_lower": "N",
+             "torque_upper": "N m", "torque_lower": "N m", "mass_in": "m^3/s (relative density x volume rate)",
+             "mass_out": "m^3/s (relative density x volume rate)"}
+    data = NipData(x=probe.x, roll_angle=probe.roll_angle, times=res["times"], pressure_upper=res["pressure_upper"],
+                   pressure_lower=res["pressure_lower"], density_gap=res["density_gap"], x_A=probe.x_A,
+                   x_B=probe.x_B, pressure_A=res["pressure_A"], pressure_B=res["pressure_B"],
+                   density_A=res["density_A"], density_B=res["density_B"], extra=extra)
+    write_nip(outdir / "nip.h5", data, scene_text=scene_text, units=units)
+    tmp = outdir / f".metrics.json.tmp-{os.getpid()}"
+    tmp.write_text(json.dumps(metrics, indent=2, default=float) + "\n")
+    os.replace(tmp, outdir / "metrics.json")
+
+
+def run(scene, outdir, inlet=None, **overrides) -> dict:
+    """Run the FEM stage for a scene; ``inlet``: path of inlet_fields.h5 or None (uniform inlet)."""
+    st = settings_from_scene(scene)
+    if overrides:
+        st = replace(st, **overrides)
+    if inlet is not None:
+        f, period = _cg_inlet(inlet)
+        st = replace(st, period=period)
+    else:
+        f = uniform_inlet(st.uniform_velocity or _default_speed(st))
+    text = ""
+    try:
+        import yaml
+        text = yaml.safe_dump(scene.model_dump(mode="json"), sort_keys=False)
+    except Exception:  # provenance text is best effort
+        text = ""
+    m = run_settings(st, f, outdir, scene_text=text)
+    m.pop("_series", None)
+    return m
