@@ -9,8 +9,8 @@ Wall frame (u, v, a) with φ measured from u towards v: the surface ρ = R, z0 <
   {φ_a, φ_b} closest in angle, q = (R, φ', clamp(z, z0, z1)).
 
 d = |p − q| (m), n = (p − q)/d (from the wall to the point); two-sided thin shell (the inward normal −e_ρ is used
-when the point lies exactly on the surface). A local workaround of this scene until dem.walls has a sector cylinder:
-:func:`make_binding` composes it with the dem.walls kernels (kind code ``WINDOW``).
+when the point lies exactly on the surface). dem.walls has no sector cylinder, so the scene runs this wall as a fine
+triangle mesh (:func:`triangulate_window`); :func:`window_closest` is the exact reference the mesh is tested against.
 """
 from __future__ import annotations
 
@@ -19,9 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["WINDOW", "window_closest", "triangulate_window", "window_par"]
-
-WINDOW = 100   # kind code in the compiled WallArrays (outside dem.walls' codes)
+__all__ = ["window_closest", "triangulate_window", "window_par"]
 
 
 @njit(cache=True, inline="always")
