@@ -3,15 +3,14 @@
 Each shape is described only by its parametric boundary patches X(a, b) on a box of parameters (the definition of the
 surface, not the closed forms of the kernels). The distance from a point P is
     d_ref(P) = min over patches of min over (a, b) |P − X(a, b)|,
-found by brute force on a fine parameter grid followed by a bounded quasi-Newton refinement (scipy L-BFGS-B) from
-the best samples; boundary minima (edges, rims, corners) are handled by the bounds. Lengths in m.
+found by brute force on a parameter grid followed by brute-force zooming about the best samples (parameters clipped
+to the patch bounds, so boundary minima at edges, rims and corners come out exactly). Lengths in m.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from scipy.optimize import minimize
 
 from .builder import revolution_segment
 from .triangulate import frame_from_axis, helicoid_param
@@ -116,11 +115,30 @@ def inside_solid(kind, params, P):
     return np.zeros(np.shape(P)[:-1], bool)
 
 
-def reference_distance(kind, params, P, n_samples=160, n_refine=3):
-    """(d_ref, q_ref): distance from P to the shape's boundary and the nearest point, independently computed."""
+def _zoom(X, P, ba, bb, a0, b0, da, db, levels=14, m=17):
+    """Brute-force zoom: best of an m x m grid of ±(da, db) about (a0, b0) (clipped to the bounds), shrunk by 4
+    per level; returns (d², a, b)."""
+    best = (math.inf, a0, b0)
+    for _ in range(levels):
+        A = np.clip(a0 + np.linspace(-da, da, m), *ba)
+        B = np.clip(b0 + np.linspace(-db, db, m), *bb)
+        AA, BB = np.meshgrid(A, B, indexing="ij")
+        d2 = np.sum((X(AA, BB) - P) ** 2, axis=-1)
+        i = np.unravel_index(np.argmin(d2), d2.shape)
+        if d2[i] <= best[0]:
+            best = (float(d2[i]), float(AA[i]), float(BB[i]))
+        a0, b0 = best[1], best[2]
+        da *= 0.25
+        db *= 0.25
+    return best
+
+
+def reference_distance(kind, params, P, n_samples=64, n_refine=3):
+    """(d_ref, q_ref): distance from P to the shape's boundary and the nearest point, independently computed by
+    sampling each patch on an n_samples² grid (more along long helix parameters) and zooming (14 levels of a 17²
+    grid shrinking 4x, i.e. to 1e-8 of the first spacing) about the best ``n_refine`` samples."""
     P = np.asarray(P, float)
     best = (math.inf, None)
-    scale = 1e-3
     for X, (ba, bb) in patches(kind, params, P):
         na = n_samples
         nb = n_samples
@@ -130,20 +148,10 @@ def reference_distance(kind, params, P, n_samples=160, n_refine=3):
             nb = int(n_samples * (bb[1] - bb[0]) / (2 * math.pi))
         A, B = np.meshgrid(np.linspace(*ba, na), np.linspace(*bb, nb), indexing="ij")
         d2 = np.sum((X(A, B) - P) ** 2, axis=-1).ravel()
+        da = 1.5 * (ba[1] - ba[0]) / (na - 1)
+        db = 1.5 * (bb[1] - bb[0]) / (nb - 1)
         for i in np.argsort(d2)[:n_refine]:
-            x0 = np.array([A.ravel()[i], B.ravel()[i]])
-            sa = max(ba[1] - ba[0], 1e-12)
-            sb = max(bb[1] - bb[0], 1e-12)
-
-            def f(y):
-                x = np.array([ba[0] + y[0] * sa, bb[0] + y[1] * sb])
-                return float(np.sum((X(x[0], x[1]) - P) ** 2)) / scale**2
-
-            y0 = np.array([(x0[0] - ba[0]) / sa, (x0[1] - bb[0]) / sb])
-            res = minimize(f, y0, method="L-BFGS-B", bounds=[(0.0, 1.0), (0.0, 1.0)],
-                           options=dict(ftol=1e-30, gtol=1e-15, maxiter=500, eps=1e-11))
-            val = min(res.fun, f(y0))
-            y = res.x if res.fun <= f(y0) else y0
+            val, a, b = _zoom(X, P, ba, bb, A.ravel()[i], B.ravel()[i], da, db)
             if val < best[0]:
-                best = (val, X(ba[0] + y[0] * sa, bb[0] + y[1] * sb))
-    return math.sqrt(best[0]) * scale, best[1]
+                best = (val, X(a, b))
+    return math.sqrt(best[0]), best[1]

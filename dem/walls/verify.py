@@ -81,7 +81,7 @@ def distance_cases(quick=False, seed=12345):
                 q = V[rng.integers(len(V))] + rng.normal(size=3) * rng.choice([2e-4, 1e-3, 3e-3])
             if inside_solid(kind, p, q):
                 continue
-            dref, _ = reference_distance(kind, p, q, n_samples=64, n_refine=2)
+            dref, _ = reference_distance(kind, p, q)
             d = wall_distance(W, w, 0.0, q[0], q[1], q[2])
             if kind == "plane":
                 dref = float((q - p["point"]) @ p["normal"])  # signed half-space distance
@@ -94,7 +94,7 @@ def distance_cases(quick=False, seed=12345):
                            dict(shape=kind, shape_params={k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                                           for k, v in p.items()},
                                 n_points=len(errs), seed=seed, worst_point=worst[1], worst_reference=worst[2],
-                                reference="parametric patches, 64x64 sampling + L-BFGS-B refinement",
+                                reference="parametric patches, 64x64 sampling + brute-force zoom about the 3 best samples",
                                 rel_error_scale_m=_R_SCALE)))
     return cases
 

@@ -36,13 +36,13 @@ def test_contact_normal_and_overlap_match_reference(shapes):
             q = V[rng.integers(len(V))] + rng.normal(size=3) * 6e-4
             if inside_solid(kind, p, q):
                 continue
-            dref, qref = reference_distance(kind, p, q, n_samples=48, n_refine=2)
+            dref, qref = reference_distance(kind, p, q)
             if dref >= r or dref < 1e-5:
                 continue
             n = wall_contacts(W, w, 0.0, *q, r, ov, nn, vw, kk)
             assert n == 1, kind
             assert ov[0] == pytest.approx(r - dref, abs=1e-12), kind
-            assert np.allclose(nn[0], (q - qref) / dref, atol=3e-5), kind  # reference point to ~1e-9 m
+            assert np.allclose(nn[0], (q - qref) / dref, atol=1e-6), kind
             checked += 1
 
 
