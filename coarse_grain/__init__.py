@@ -11,6 +11,7 @@ from .grid import PlaneGrid, check_width, thesis_grid
 from .keys import InletInterpolator, interp1d, interp2d, keys_kernel
 from .kernels import KERNELS, normalisation, weight
 from .phase import PhaseAveraged, phase_average
+from .stage import CGSettings, run, settings_from_scene
 
 __all__ = [
     "PlaneGrid", "thesis_grid", "check_width",
@@ -18,4 +19,5 @@ __all__ = [
     "SnapshotFields", "coarse_grain", "coarse_grain_arrays", "velocity_from_densities",
     "PhaseAveraged", "phase_average",
     "InletInterpolator", "interp1d", "interp2d", "keys_kernel",
+    "CGSettings", "settings_from_scene", "run",
 ]
