@@ -295,8 +295,20 @@ class CgSettings(_Model):
     mask_threshold: float = F(0.05, unit="ρ_P", doc="Velocity is masked where the CG mass density is below this "
                                                     "fraction of the particle density.", ge=0, lt=1)
     n_periods: int = F(5, unit="T_S", doc="Screw periods N of the phase average (eq. 3.11).", ge=1, le=1000)
-    phase_bins: int | None = F(None, doc="Phase snapshots per period; default T_S/Δt − 1 (124 in the thesis) "
-                                         "or as the data allow.", ge=1, le=100000)
+    phase_bins: int | None = F(None, doc="Phase snapshots per period; default round(T_S/Δt) as the data allow "
+                                         "(125 for the thesis' Δt = 0.01 s; the thesis used T_S/Δt − 1 = 124).",
+                               ge=1, le=100000)
+    phase_rule: Literal["linear", "nearest"] = F("linear", doc="How an output time off the phase grid is "
+                                                               "assigned: linear weights to the two neighbouring "
+                                                               "phase bins, or the nearest bin.")
+    slab_thickness: float | None = F(None, unit="m", doc="Slab thickness in `slab` mode; default 2Δ.", gt=0,
+                                     le=0.1)
+    profile_slice: float = F(0.002, unit="m", doc="Axial slice width of the cylindrical profiles along z "
+                                                  "(eq. 3.12, fig. 3.9).", gt=0, le=0.05)
+    throughput_smooth: float | None = F(None, unit="s", doc="Smoothing window of V̇(z;t) before eq. 3.9; "
+                                                            "default one screw period.", ge=0, le=100)
+    t_start: float | None = F(None, unit="s", doc="Start of the CG time window; default the start of the DEM "
+                                                  "data-gathering phase.", ge=0)
 
 
 class MeshSettings(_Model):

@@ -13,7 +13,7 @@ momentum_density   (nt,ny,nx,3)   kg/m^2/s  <p̄>
 velocity           (nt,ny,nx,3)   m/s       <p̄>/<ρ̄>, 0 where masked
 mask               (nt,ny,nx)     bool      True where <ρ̄> is above the threshold (velocity valid)
 volume_fraction    (nt,ny,nx)     -         CG solid volume fraction
-count              (nt,ny,nx)     -         CG particle number density times particle volume scale (see docs)
+count              (nt,ny,nx)     -         phase-averaged number of particles whose kernel support covers the node
 =================  =============  ========  ===============================================
 
 Root attributes: z_plane (m), period (s), kernel, width (Δ, m), n_periods.

@@ -132,6 +132,25 @@ class Group:
         except (OSError, ValueError) as exc:
             raise ContractError(f"group {self.name!r}: cannot read snapshot {i}: {exc}") from exc
 
+    def block(self, i0: int, i1: int, columns=None) -> tuple[np.ndarray, dict]:
+        """Snapshots ``i0 <= i < i1`` in one read: (offsets relative to the block start (k+1,), columns dict).
+
+        ``columns`` (default all) selects among ids, position, velocity, omega, radius, mass; snapshot ``i0 + j``
+        is ``rows[offsets[j]:offsets[j+1]]`` of each column.
+        """
+        if not 0 <= i0 <= i1 <= len(self):
+            raise IndexError(f"block [{i0}, {i1}) out of range (group {self.name!r} has {len(self)})")
+        cols = list(_FIELDS) if columns is None else list(columns)
+        unknown = [c for c in cols if c not in _FIELDS]
+        if unknown:
+            raise ValueError(f"unknown particle column(s) {unknown}; allowed: {list(_FIELDS)}")
+        a, b = int(self.offsets[i0]), int(self.offsets[i1])
+        try:
+            data = {k: self._h5[k][a:b] for k in cols}
+        except (OSError, ValueError) as exc:
+            raise ContractError(f"group {self.name!r}: cannot read snapshots {i0}..{i1}: {exc}") from exc
+        return self.offsets[i0:i1 + 1] - a, data
+
     def __iter__(self):
         for i in range(len(self)):
             yield float(self.times[i]), self.snapshot(i)

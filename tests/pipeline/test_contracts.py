@@ -149,3 +149,19 @@ def test_malformed_particles_offsets_refused(tmp_path):
         f["full/offsets"][1] = 7
     with pytest.raises(ContractError, match="offsets"):
         read_particles(path)
+
+
+def test_particles_block_read_equals_snapshots(tmp_path):
+    path = tmp_path / "p.h5"
+    snaps = [_snap(3 + k) for k in range(5)]
+    with ParticlesWriter(path) as w:
+        for k, s in enumerate(snaps):
+            w.add_snapshot(0.1 * k, **s)
+    with read_particles(path) as pf:
+        g = pf.groups["full"]
+        off, cols = g.block(1, 4, ["ids", "position"])
+        assert set(cols) == {"ids", "position"} and len(off) == 4
+        for j, i in enumerate(range(1, 4)):
+            np.testing.assert_array_equal(cols["ids"][off[j]:off[j + 1]], snaps[i]["ids"])
+        with pytest.raises(ValueError):
+            g.block(0, 1, ["colour"])
