@@ -62,11 +62,27 @@ def _num(name, value):
     return x
 
 
+def _phi_range(shape, phi_range):
+    """(φ_lo, span) of an angular extent (rad); None: the full revolution."""
+    if phi_range is None:
+        return None
+    try:
+        lo, hi = (float(x) for x in phi_range)
+    except (TypeError, ValueError):
+        raise WallInputError(f"{shape}: phi_range = {phi_range!r}, must be (phi_from, phi_to) in rad") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < hi - lo <= 2 * math.pi):
+        raise WallInputError(f"{shape}: phi_range = {phi_range!r}; need 0 < phi_to - phi_from <= 2 pi")
+    return lo, hi
+
+
 def revolution_segment(kind, p):
-    """(origin, (u, v, a), (ρ0, z0, ρ1, z1, side)) of a cylinder / cone / disc / annulus from builder params."""
+    """(origin, (u, v, a), (ρ0, z0, ρ1, z1, side, φ_lo, span)) of a cylinder / cone / disc / annulus from builder
+    params."""
+    pr = p.get("phi_range")
+    sector = (-math.pi, 2 * math.pi) if pr is None else (pr[0], pr[1] - pr[0])
     if kind in ("cylinder", "cone"):
         origin = np.asarray(p["axis_point"], float)
-        frame = frame_from_axis(p["axis_dir"])
+        frame = frame_from_axis(p["axis_dir"], p.get("u_dir"))
         if kind == "cylinder":
             seg = (p["radius"], p["z_min"], p["radius"], p["z_max"])
         else:
@@ -75,11 +91,11 @@ def revolution_segment(kind, p):
         side = -1.0 if p.get("inner", True) else 1.0
     else:
         origin = np.asarray(p["center"], float)
-        frame = frame_from_axis(p["normal"])
+        frame = frame_from_axis(p["normal"], p.get("u_dir"))
         rin = p.get("r_inner", 0.0)
         seg = (rin, 0.0, p["radius"] if kind == "disc" else p["r_outer"], 0.0)
         side = -1.0  # (dz, −dρ) = (0, −L) is −a: side −1 orients the normal along +normal
-    return origin, frame, (*seg, side)
+    return origin, frame, (*seg, side, *sector)
 
 
 class WallSet:
@@ -205,26 +221,31 @@ class WallSet:
         origin, (u, v, a), seg = revolution_segment(kind, params)
         return self._add(kind, REVOLUTION, params, origin, np.stack([u, v, a]), list(seg), **kw)
 
-    def add_cylinder(self, axis_point, axis_dir, radius, z_min, z_max, *, inner=True, material=0, rotation=None,
-                     velocity=None, active=None, name=None):
+    def add_cylinder(self, axis_point, axis_dir, radius, z_min, z_max, *, inner=True, phi_range=None, u_dir=None,
+                     material=0, rotation=None, velocity=None, active=None, name=None):
         """Finite cylindrical surface of ``radius`` about the axis, for z_min <= z <= z_max measured along
         ``axis_dir`` from ``axis_point`` (m), with its rim edges. ``inner=True``: particles inside (casing);
-        ``False``: outside (shaft). Two-sided thin shell."""
+        ``False``: outside (shaft). Two-sided thin shell. ``phi_range=(φ_from, φ_to)`` (rad, from ``u_dir`` towards
+        axis_dir x u_dir) keeps only that sector, with its straight boundary edges (e.g. the casing under the hopper
+        opening: φ_to − φ_from = 2π − opening)."""
         p = dict(axis_point=_vec3("cylinder axis_point", axis_point), axis_dir=_unit("cylinder axis_dir", axis_dir),
                  radius=_pos("cylinder radius", radius), z_min=_num("cylinder z_min", z_min),
-                 z_max=_num("cylinder z_max", z_max), inner=bool(inner))
+                 z_max=_num("cylinder z_max", z_max), inner=bool(inner),
+                 phi_range=_phi_range("cylinder", phi_range), u_dir=None if u_dir is None else _vec3("u_dir", u_dir))
         if p["z_max"] <= p["z_min"]:
             raise WallInputError(f"cylinder: z_min = {z_min!r}, z_max = {z_max!r}; need z_max > z_min")
         return self._add_revolution("cylinder", p, material=material, rotation=rotation, velocity=velocity,
                                     active=active, name=name)
 
-    def add_cone(self, axis_point, axis_dir, r_min_z, z_min, r_max_z, z_max, *, inner=True, material=0,
-                 rotation=None, velocity=None, active=None, name=None):
+    def add_cone(self, axis_point, axis_dir, r_min_z, z_min, r_max_z, z_max, *, inner=True, phi_range=None,
+                 u_dir=None, material=0, rotation=None, velocity=None, active=None, name=None):
         """Conical frustum surface (hopper): radius ``r_min_z`` at z_min and ``r_max_z`` at z_max along the axis
-        (m), rims included; ``inner=True``: particles inside. Two-sided thin shell."""
+        (m), rims included; ``inner=True``: particles inside. Two-sided thin shell. ``phi_range``, ``u_dir``: sector
+        as in ``add_cylinder``."""
         p = dict(axis_point=_vec3("cone axis_point", axis_point), axis_dir=_unit("cone axis_dir", axis_dir),
                  r_min_z=_pos("cone r_min_z", r_min_z, True), z_min=_num("cone z_min", z_min),
-                 r_max_z=_pos("cone r_max_z", r_max_z, True), z_max=_num("cone z_max", z_max), inner=bool(inner))
+                 r_max_z=_pos("cone r_max_z", r_max_z, True), z_max=_num("cone z_max", z_max), inner=bool(inner),
+                 phi_range=_phi_range("cone", phi_range), u_dir=None if u_dir is None else _vec3("u_dir", u_dir))
         if p["z_max"] <= p["z_min"]:
             raise WallInputError(f"cone: z_min = {z_min!r}, z_max = {z_max!r}; need z_max > z_min")
         if p["r_min_z"] == 0 and p["r_max_z"] == 0:
@@ -232,19 +253,21 @@ class WallSet:
         return self._add_revolution("cone", p, material=material, rotation=rotation, velocity=velocity,
                                     active=active, name=name)
 
-    def add_disc(self, center, normal, radius, *, material=0, rotation=None, velocity=None, active=None,
-                 name=None):
-        """Flat two-sided disc of ``radius`` (m) with its rim edge."""
+    def add_disc(self, center, normal, radius, *, phi_range=None, u_dir=None, material=0, rotation=None,
+                 velocity=None, active=None, name=None):
+        """Flat two-sided disc of ``radius`` (m) with its rim edge (``phi_range``: a circular sector)."""
         p = dict(center=_vec3("disc center", center), normal=_unit("disc normal", normal),
-                 radius=_pos("disc radius", radius), r_inner=0.0)
+                 radius=_pos("disc radius", radius), r_inner=0.0, phi_range=_phi_range("disc", phi_range),
+                 u_dir=None if u_dir is None else _vec3("u_dir", u_dir))
         return self._add_revolution("disc", p, material=material, rotation=rotation, velocity=velocity,
                                     active=active, name=name)
 
-    def add_annulus(self, center, normal, r_inner, r_outer, *, material=0, rotation=None, velocity=None,
-                    active=None, name=None):
-        """Flat two-sided annulus r_inner <= ρ <= r_outer (m) with both rim edges."""
+    def add_annulus(self, center, normal, r_inner, r_outer, *, phi_range=None, u_dir=None, material=0,
+                    rotation=None, velocity=None, active=None, name=None):
+        """Flat two-sided annulus r_inner <= ρ <= r_outer (m) with both rim edges (``phi_range``: a sector)."""
         p = dict(center=_vec3("annulus center", center), normal=_unit("annulus normal", normal),
-                 r_inner=_pos("annulus r_inner", r_inner, True), r_outer=_pos("annulus r_outer", r_outer))
+                 r_inner=_pos("annulus r_inner", r_inner, True), r_outer=_pos("annulus r_outer", r_outer),
+                 phi_range=_phi_range("annulus", phi_range), u_dir=None if u_dir is None else _vec3("u_dir", u_dir))
         if p["r_outer"] <= p["r_inner"]:
             raise WallInputError(f"annulus: r_inner = {r_inner!r}, r_outer = {r_outer!r}; need r_outer > r_inner")
         return self._add_revolution("annulus", p, material=material, rotation=rotation, velocity=velocity,
@@ -351,7 +374,8 @@ class WallSet:
                    and np.linalg.norm(np.cross(spec["origin"] - c, k)) < 1e-12 * (1.0 + np.linalg.norm(c)))
         if spec["kind"] == PLANE:
             return math.inf, int(abs(abs(a @ k) - 1.0) < 1e-12)
-        sym = int(spec["kind"] in (REVOLUTION, SOLID_CYLINDER) and on_axis)
+        full = spec["kind"] != REVOLUTION or spec["par"][6] >= 2 * math.pi
+        sym = int(spec["kind"] in (REVOLUTION, SOLID_CYLINDER) and on_axis and full)
         if spec["kind"] == MESH:
             V = spec["mesh"].vertices
             margin = 0.0

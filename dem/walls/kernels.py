@@ -73,7 +73,7 @@ def _closest_single(W, w, kind, x, y, z):
     elif kind == RECTANGLE:
         return rectangle_closest(P[w, 0], P[w, 1], x, y, z)
     elif kind == REVOLUTION:
-        return revolution_closest(P[w, 0], P[w, 1], P[w, 2], P[w, 3], P[w, 4], x, y, z)
+        return revolution_closest(P[w, 0], P[w, 1], P[w, 2], P[w, 3], P[w, 4], P[w, 5], P[w, 6], x, y, z)
     else:
         return solid_cylinder_closest(P[w, 0], P[w, 1], x, y, z)
 

@@ -38,7 +38,8 @@ Shape parameters ``par[w]`` (local coordinates x = (p-o).u, y = (p-o).v, z = (p-
 * ``RECTANGLE``: |x| <= par[0], |y| <= par[1] in the plane z = 0; two-sided thin plate.
 * ``REVOLUTION``: surface swept by the meridian segment (ρ, z) from (par[0], par[1]) to (par[2], par[3]) about a;
   cylinder (ρ0 = ρ1), cone/hopper frustum, disc/annulus (z0 = z1); two-sided thin shell. par[4] = ±1 orients the
-  normal used only when the centre lies exactly on the surface (+1: the side (dz, -dρ) of the segment direction).
+  normal used only when the centre lies exactly on the surface (+1: the side (dz, -dρ) of the segment direction);
+  par[5] = φ_lo, par[6] = span: the surface covers φ ∈ [φ_lo, φ_lo + span] (span = 2π: full revolution).
 * ``SOLID_CYLINDER`` (rolls): solid ρ <= par[0], |z| <= par[1].
 * ``HELICOID`` (screw flight): the solid swept by the meridian rectangle [R_S, R_B] x [-t/2, t/2] along the centre
   helix z_h(ψ) = par[6] + par[3] ψ for ψ in [par[4], par[5]]; par = [R_S, R_B, t/2, λ = ±pitch/2π, ψ_s, ψ_e, z_ref].

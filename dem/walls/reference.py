@@ -18,8 +18,8 @@ from .triangulate import frame_from_axis, helicoid_param
 __all__ = ["patches", "reference_distance", "inside_solid"]
 
 
-def _cyl_patch(o, u, v, a, rho_fn, z_fn, tb, phi_center):
-    """Patch (φ, τ) -> o + ρ(τ)(cos φ u + sin φ v) + z(τ) a, φ within ±π of the point's angle."""
+def _cyl_patch(o, u, v, a, rho_fn, z_fn, tb, phi_center, sector=None):
+    """Patch (φ, τ) -> o + ρ(τ)(cos φ u + sin φ v) + z(τ) a, φ within ±π of the point's angle (or the sector)."""
 
     def X(phi, tau):
         phi, tau = np.broadcast_arrays(phi, tau)
@@ -27,6 +27,8 @@ def _cyl_patch(o, u, v, a, rho_fn, z_fn, tb, phi_center):
         return (o + (r * np.cos(phi))[..., None] * u + (r * np.sin(phi))[..., None] * v
                 + z_fn(tau)[..., None] * a)
 
+    if sector is not None:
+        return X, (sector, tb)
     return X, ((phi_center - math.pi, phi_center + math.pi), tb)
 
 
@@ -54,9 +56,11 @@ def patches(kind, params, P):
 
         return [(X, ((0.0, 1.0), (0.0, 1.0)))]
     if kind in ("cylinder", "cone", "disc", "annulus"):
-        o, (u, v, a), (r0, z0, r1, z1, _) = revolution_segment(kind, params)
+        o, (u, v, a), (r0, z0, r1, z1, _, phlo, span) = revolution_segment(kind, params)
         phc = math.atan2((P - o) @ v, (P - o) @ u)
-        return [_cyl_patch(o, u, v, a, lambda t: r0 + t * (r1 - r0), lambda t: z0 + t * (z1 - z0), (0.0, 1.0), phc)]
+        sector = None if span >= 2 * math.pi else (phlo, phlo + span)
+        return [_cyl_patch(o, u, v, a, lambda t: r0 + t * (r1 - r0), lambda t: z0 + t * (z1 - z0), (0.0, 1.0), phc,
+                           sector)]
     if kind == "roll":
         o = np.asarray(params["center"], float)
         u, v, a = frame_from_axis(params["axis_dir"])

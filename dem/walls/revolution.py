@@ -8,6 +8,11 @@ circle about a, the nearest surface point of p lies in p's meridian half-plane, 
     τ = clamp(((ρ − ρ0) dρ + (z − z0) dz) / L², 0, 1),  q = (ρ0, z0) + τ (dρ, dz),  d = |(ρ, z) − q|,
 with the rims (τ = 0, 1) giving the edge circles. The normal is n = n_ρ e_ρ + n_z a. Two-sided thin shell; the side
 sign s = ±1 only orients the normal (s (dz, −dρ)/L) when the centre lies exactly on the surface.
+
+Sector (angular extent φ ∈ [φ_lo, φ_lo + span], φ from u towards v; e.g. the casing with the hopper window cut out):
+inside the extent nothing changes; outside it the nearest point lies on the boundary meridian closest in angle
+(|p − q|² = ρ² + ρ'² − 2ρρ' cos(φ − φ') + (z − z')² grows with |φ − φ'| for every point (ρ', z') of the segment), a
+straight 3-D segment, so d is a point–segment distance. span >= 2π: full surface of revolution.
 """
 import math
 
@@ -17,8 +22,26 @@ __all__ = ["revolution_closest"]
 
 
 @njit(cache=True, inline="always")
-def revolution_closest(r0, z0, r1, z1, side, x, y, z):
+def revolution_closest(r0, z0, r1, z1, side, phlo, span, x, y, z):
     """(d, nx, ny, nz) for the point (x, y, z) in the wall frame."""
+    if span < 2.0 * math.pi:
+        phi = math.atan2(y, x)
+        dphi = (phi - phlo) % (2.0 * math.pi)
+        if dphi > span:
+            # boundary meridian closest in angle: φ_lo (angular distance 2π − dphi) or φ_lo + span (dphi − span)
+            pb = phlo if (2.0 * math.pi - dphi) <= (dphi - span) else phlo + span
+            cb = math.cos(pb)
+            sb = math.sin(pb)
+            ax, ay, az = r0 * cb, r0 * sb, z0
+            ex, ey, ez = (r1 - r0) * cb, (r1 - r0) * sb, z1 - z0
+            t = ((x - ax) * ex + (y - ay) * ey + (z - az) * ez) / (ex * ex + ey * ey + ez * ez)
+            t = min(max(t, 0.0), 1.0)
+            dx = x - ax - t * ex
+            dy = y - ay - t * ey
+            dz = z - az - t * ez
+            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if d > 0.0:
+                return d, dx / d, dy / d, dz / d
     rho = math.sqrt(x * x + y * y)
     if rho > 0.0:
         ex = x / rho

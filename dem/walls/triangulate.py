@@ -76,17 +76,18 @@ def _n(length, res, lo=1):
     return max(int(math.ceil(abs(length) / res)), lo)
 
 
-def _revolution(origin, u, v, a, r0, z0, r1, z1, res):
+def _revolution(origin, u, v, a, r0, z0, r1, z1, res, phlo=0.0, span=2 * math.pi):
     rmax = max(r0, r1)
-    nang = _n(2 * math.pi * rmax, res, 8)
+    full = span >= 2 * math.pi
+    nang = _n(span * rmax, res, 8 if full else 2)
     ntau = _n(math.hypot(r1 - r0, z1 - z0), res)
-    ang = np.linspace(0.0, 2 * math.pi, nang, endpoint=False)
+    ang = phlo + (np.linspace(0.0, span, nang, endpoint=False) if full else np.linspace(0.0, span, nang + 1))
     tau = np.linspace(0.0, 1.0, ntau + 1)
     rho = r0 + tau * (r1 - r0)
     zz = z0 + tau * (z1 - z0)
     P = (origin + rho[None, :, None] * (np.cos(ang)[:, None, None] * u + np.sin(ang)[:, None, None] * v)
          + zz[None, :, None] * a)
-    return _grid(P, closed_u=True)
+    return _grid(P, closed_u=full)
 
 
 def _rect(c, e1, e2, res):
@@ -155,8 +156,8 @@ def triangulate(kind, params, resolution):
         return _dedupe(*_rect(c, np.asarray(p["edge1"], float), np.asarray(p["edge2"], float), res))
     if kind in ("cylinder", "cone", "disc", "annulus"):
         from .builder import revolution_segment
-        origin, (u, v, a), (r0, z0, r1, z1, _) = revolution_segment(kind, p)
-        return _dedupe(*_revolution(origin, u, v, a, r0, z0, r1, z1, res))
+        origin, (u, v, a), (r0, z0, r1, z1, _, phlo, span) = revolution_segment(kind, p)
+        return _dedupe(*_revolution(origin, u, v, a, r0, z0, r1, z1, res, phlo, span))
     if kind == "roll":
         c = np.asarray(p["center"], float)
         u, v, a = frame_from_axis(p["axis_dir"])

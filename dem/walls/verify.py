@@ -1,6 +1,7 @@
 """Verification cases of dem.walls (``run_cases(quick)``, dicts in the project's verify format).
 
-* ``wall_distance_<shape>`` (quantity ``max_distance_error``, m): exact distance of each analytic shape against the
+* ``wall_distance_<shape>`` (plane, rectangle, cylinder, cone, cylinder_sector (casing with a window),
+  annulus_sector, disc, annulus, roll, helicoid; quantity ``max_distance_error``, m): exact distance of each analytic shape against the
   independent parametric nearest-point reference (dem.walls.reference) at random points around the surface, half of
   them seeded at edges, rims and corners (vertices of a coarse triangulation) with offsets up to a few mm;
   ``rel_error`` = max |d − d_ref| / 1 mm (particle-radius scale). Points inside solids are left out (they get a
@@ -42,12 +43,16 @@ def _case(name, quantity, unit, expected, measured, rel_error, tolerance, parame
 
 
 def _shapes():
-    """The analytic test shapes (B050H-like sizes, m): list of (kind, add_* method name, args, kwargs)."""
+    """The analytic test shapes (B050H-like sizes, m): list of (label, add_* method name, args, kwargs)."""
     return [
         ("plane", "add_plane", ((0.0, -0.01, 0.0), (0.3, 1.0, 0.2)), {}),
         ("rectangle", "add_rectangle", ((0.0, 0.0, 0.0), (0.02, 0.0, 0.0), (0.0, 0.006, 0.008)), {}),
         ("cylinder", "add_cylinder", ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.0195, 0.0, 0.05), dict(inner=True)),
         ("cone", "add_cone", ((0.0, 0.02, 0.03), (0.0, 1.0, 0.0), 0.01, 0.0, 0.03, 0.03), {}),
+        ("cylinder_sector", "add_cylinder", ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.0195, 0.0, 0.05),
+         dict(inner=True, phi_range=(2.0, 2.0 + 2 * math.pi - 1.2), u_dir=(1.0, 0.0, 0.0))),
+        ("annulus_sector", "add_annulus", ((0.0, 0.0, 0.02), (0.0, 0.0, 1.0), 0.0095, 0.0195),
+         dict(phi_range=(-0.5, 1.0))),
         ("disc", "add_disc", ((0.01, 0.0, 0.0), (1.0, 0.0, 1.0), 0.012), {}),
         ("annulus", "add_annulus", ((0.0, 0.0, 0.01), (0.0, 0.0, 1.0), 0.0095, 0.0195), {}),
         ("roll", "add_roll", ((0.0, 0.053, 0.21), 0.05, 0.038), {}),
@@ -66,8 +71,9 @@ def distance_cases(quick=False, seed=12345):
     for kind, meth, args, kw in _shapes():
         added.append((kind, getattr(ws, meth)(*args, **kw)))
     W = ws.compile()
-    for kind, w in added:
+    for label, w in added:
         p = ws.walls[w]["params"]
+        kind = ws.walls[w]["shape"]
         size = {"plane": 0.02, "rectangle": 0.01, "roll": 0.038}.get(kind, 0.01)
         V, _ = triangulate(kind, p, 0.25 * size)
         errs = []
@@ -90,7 +96,7 @@ def distance_cases(quick=False, seed=12345):
             if e >= worst[0]:
                 worst = (e, q.tolist(), dref)
         me = max(errs)
-        cases.append(_case(f"wall_distance_{kind}", "max_distance_error", "m", 0.0, me, me / _R_SCALE, 1e-7,
+        cases.append(_case(f"wall_distance_{label}", "max_distance_error", "m", 0.0, me, me / _R_SCALE, 1e-7,
                            dict(shape=kind, shape_params={k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                                           for k, v in p.items()},
                                 n_points=len(errs), seed=seed, worst_point=worst[1], worst_reference=worst[2],

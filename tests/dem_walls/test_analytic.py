@@ -26,7 +26,8 @@ def test_contact_normal_and_overlap_match_reference(shapes):
     rng = np.random.default_rng(5)
     r = 0.0015
     ov, nn, vw, kk = _out()
-    for kind, w in added:
+    for label, w in added:
+        kind = ws.walls[w]["shape"]
         if kind == "plane":
             continue
         p = ws.walls[w]["params"]
