@@ -96,6 +96,7 @@ class Deck:
     _active_moves: dict = field(default_factory=dict, init=False, repr=False)
     _n_move: int = field(default=0, init=False, repr=False)
     _n_ins: int = field(default=0, init=False, repr=False)
+    _last_prime: int = field(default=0, init=False, repr=False)
     _files: dict = field(default_factory=dict, init=False, repr=False)
     _n_wall: int = field(default=0, init=False, repr=False)
     _n_templates: int = field(default=0, init=False, repr=False)
@@ -135,8 +136,9 @@ class Deck:
         return s
 
     # ------------------------------------------------------------------ walls
-    def add_plane(self, axis: str, position: float, wall_type: int):
-        """Infinite plane wall ``fix wall/gran ... primitive type T {x,y,z}plane pos``."""
+    def add_plane(self, axis: str, position: float, wall_type: int) -> str:
+        """Infinite plane wall ``fix wall/gran ... primitive type T {x,y,z}plane pos``; returns its fix id (which
+        :meth:`remove_fix` can switch off later, e.g. a loading gate)."""
         self._check_type(wall_type, "wall_type")
         if axis not in ("x", "y", "z"):
             raise DeckError(f"axis = {axis!r}: allowed 'x', 'y', 'z'")
@@ -144,6 +146,7 @@ class Deck:
         self._body.append(
             f"fix wall{self._n_wall} all wall/gran {self.models()} primitive type {wall_type} {axis}plane {_fmt(position)}"
         )
+        return f"wall{self._n_wall}"
 
     def add_box_walls(self, lo, hi, wall_type: int):
         """Six planes bounding [lo, hi] (m)."""
@@ -175,8 +178,8 @@ class Deck:
 
         rotate = (origin (3,), axis (3,), period s): rigid rotation ``fix move/mesh ... rotate`` from step 0
         (right-hand rule about ``axis``, angular speed 2π/period); linear = (vx, vy, vz) m/s translation. Meshes of
-        one ``group`` share one ``fix wall/gran ... mesh n_meshes k meshes ...`` (written at the first run); a group
-        can be switched off later with :meth:`remove_wall_group` (the loading gate).
+        the deck share one ``fix wall/gran ... mesh n_meshes k meshes ...`` (written at the first run; LIGGGHTS 3.8
+        refuses a second one), which :meth:`remove_wall_group` can switch off later.
         """
         self._check_type(wall_type, "wall_type")
         if self._walls_done:
@@ -185,6 +188,10 @@ class Deck:
             raise DeckError(f"mesh name {name!r} must be a new identifier")
         if not group.isidentifier():
             raise DeckError(f"wall group {group!r} must be an identifier")
+        if self._meshes and group not in self._meshes:
+            raise UnsupportedByLiggghts(
+                f"mesh {name!r} in a second wall group {group!r}: LIGGGHTS 3.8 allows one mesh wall fix ('More than "
+                "one wall of type mesh is not supported'); put a switchable wall on a primitive (add_plane) instead")
         p = Path(stl_path)
         if not p.is_file():
             raise DeckError(f"stl_path = {os.fspath(p)!r}: file not found")
@@ -203,14 +210,15 @@ class Deck:
             self._moves.append(f"fix lin_{name} all move/mesh mesh {name} linear {' '.join(map(_fmt, linear))}")
 
     def add_mesh_arrays(self, name: str, vertices, faces, wall_type: int, directory, **kw):
-        """Like :meth:`add_mesh` from (vertices (n,3) m, faces (m,3) int); the STL is written into ``directory``."""
+        """Like :meth:`add_mesh` from (vertices (n,3) m, faces (m,3) int); the STL is written into ``directory``
+        (pass the deck directory to avoid a copy)."""
         V = np.asarray(vertices, float)
         F = np.asarray(faces, np.int64)
         if V.ndim != 2 or V.shape[1] != 3 or F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
             raise DeckError(f"mesh {name!r}: vertices (n, 3) and faces (m, 3) expected, got {V.shape}, {F.shape}")
         if F.min() < 0 or F.max() >= len(V) or not np.all(np.isfinite(V)):
             raise DeckError(f"mesh {name!r}: face indices out of range or non-finite vertices")
-        path = Path(directory) / f"src_{name}.stl"
+        path = Path(directory) / f"mesh_{name}.stl"
         path.parent.mkdir(parents=True, exist_ok=True)
         write_stl(path, V, F, solid=name)
         self.add_mesh(name, path, wall_type, **kw)
@@ -288,11 +296,13 @@ class Deck:
         self._files["particles.data"] = "\n".join(lines) + "\n"
 
     def add_insertion(self, region_lo, region_hi, *, radii, weights, density, rate: float, n_particles: int,
-                      velocity=(0.0, 0.0, 0.0), insert_every: int = 1000, seed: int = 15485863, atom_type: int = 1):
+                      velocity=(0.0, 0.0, 0.0), insert_every: int = 1000, seed: int = 15485863, atom_type: int = 1,
+                      all_in: bool = True):
         """Rate-based insertion ``fix insert/rate/region`` in a block region.
 
         radii (k,) m and number weights (k,) approximate the size distribution (LIGGGHTS 3.8 templates have only
-        constant radii); rate particles/s; n_particles total; velocity m/s; seed a prime > 10000.
+        constant radii); rate particles/s; n_particles total; velocity m/s; seed a prime > 10000; all_in: whole
+        spheres inside the region (True) or only their centres (False).
         """
         self._check_type(atom_type, "atom_type")
         radii, weights = np.atleast_1d(radii).astype(float), np.atleast_1d(weights).astype(float)
@@ -308,7 +318,7 @@ class Deck:
             nm = f"pts{self._n_templates}"
             names.append(nm)
             self._body.append(
-                f"fix {nm} all particletemplate/sphere {_next_prime(seed + 2 * self._n_templates)} atom_type {atom_type} "
+                f"fix {nm} all particletemplate/sphere {self._prime(seed)} atom_type {atom_type} "
                 f"density constant {_fmt(density)} radius constant {_fmt(r)}"
             )
         w = weights / weights.sum()
@@ -316,13 +326,13 @@ class Deck:
         self._n_ins += 1
         k = self._n_ins
         self._body.append(f"fix pdd{k} all particledistribution/discrete/numberbased "
-                          f"{_next_prime(seed + 1000 + 7 * k)} {len(names)} {dist}")
+                          f"{self._prime(seed)} {len(names)} {dist}")
         self._body.append(f"region insreg{k} block "
                           + " ".join(f"{_fmt(region_lo[d])} {_fmt(region_hi[d])}" for d in range(3)) + " units box")
         self._body.append(
-            f"fix ins{k} all insert/rate/region seed {_next_prime(seed + 2000 + 7 * k)} distributiontemplate pdd{k} "
+            f"fix ins{k} all insert/rate/region seed {self._prime(seed)} distributiontemplate pdd{k} "
             f"nparticles {int(n_particles)} particlerate {_fmt(rate)} insert_every {int(insert_every)} "
-            f"overlapcheck yes all_in yes vel constant {' '.join(map(_fmt, velocity))} region insreg{k}"
+            f"overlapcheck yes all_in {'yes' if all_in else 'no'} vel constant {' '.join(map(_fmt, velocity))} region insreg{k}"
         )
         return f"ins{k}"
 
@@ -412,7 +422,8 @@ class Deck:
         d.mkdir(parents=True, exist_ok=True)
         for fname, src in self._files.items():
             if isinstance(src, Path):
-                shutil.copyfile(src, d / fname)
+                if not (d / fname).exists() or not os.path.samefile(src, d / fname):
+                    shutil.copyfile(src, d / fname)
             else:
                 (d / fname).write_text(src)
         path = d / name
@@ -420,6 +431,12 @@ class Deck:
         return path
 
     # ------------------------------------------------------------------ helpers
+    def _prime(self, seed: int) -> int:
+        """A prime >= seed not used before in this deck (LIGGGHTS wants distinct seeds for every random fix)."""
+        p = _next_prime(max(int(seed), self._last_prime + 1))
+        self._last_prime = p
+        return p
+
     def _check_type(self, t, what):
         if not (isinstance(t, (int, np.integer)) and 1 <= t <= self.n_types):
             raise DeckError(f"{what} = {t}: atom types are 1..{self.n_types}")

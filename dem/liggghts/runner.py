@@ -101,7 +101,8 @@ def run_liggghts(deck_dir, np: int = 1, deck: str = "in.deck", timeout: float | 
     env = dict(os.environ, OMP_NUM_THREADS="1")
     t0 = time.perf_counter()
     try:
-        proc = subprocess.run(cmd, cwd=deck_dir, capture_output=True, text=True, timeout=timeout, env=env)
+        proc = subprocess.run(cmd, cwd=deck_dir, capture_output=True, text=True, encoding="utf-8", errors="replace",
+                              timeout=timeout, env=env)
     except subprocess.TimeoutExpired as exc:
         raise LiggghtsFailed(f"LIGGGHTS did not finish within {timeout} s ({deck_dir / deck})") from exc
     wall = time.perf_counter() - t0

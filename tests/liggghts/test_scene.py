@@ -1,0 +1,79 @@
+"""The B050H scene on LIGGGHTS: deck and schedule (always), refusals, and a short run through the contracts."""
+
+import json
+
+import numpy as np
+import pytest
+
+from dem.liggghts.deck import UnsupportedByLiggghts
+from dem.liggghts.scene import run_scene, scene_deck
+from pipeline.scene import load_scene
+
+from liggghts_helpers import needs_liggghts
+
+TINY = "scenes/tiny.yaml"
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    return load_scene(TINY)
+
+
+def test_tiny_deck_geometry_motion_and_schedule(tiny, tmp_path):
+    plan = scene_deck(tiny, tmp_path)
+    text = (tmp_path / "in.deck").read_text()
+    assert "soft_particles yes" in text  # tiny: Y = 1e6 Pa
+    assert text.count("mesh/surface file") == plan["meshes"] == 18  # every part but the gate (a primitive plane)
+    assert "mesh n_meshes 18" in text and "primitive type 2 zplane 0.074" in text
+    # screw turns clockwise (ω_z < 0: axis -z) at 1/4 speed while loading, then at ω_S; rolls only afterwards
+    T = tiny.device.screw.period
+    assert f"mesh flight rotate origin 0.0 0.0 0.0 axis -0.0 -0.0 -1.0 period {T / 0.25!r}" in text
+    assert f"mesh flight rotate origin 0.0 0.0 0.0 axis -0.0 -0.0 -1.0 period {T!r}" in text
+    assert text.index("mesh roll_upper rotate") > text.index("unfix wall1")
+    # upper roll at y = R + gap/2 turns at -ω_R about +x: its surface at the gap moves along +z (and the lower one)
+    y = tiny.device.rolls.diameter / 2 + tiny.device.rolls.gap_dem / 2
+    T_R = 60.0 / tiny.device.rolls.omega_rpm
+    assert f"mesh roll_upper rotate origin 0.0 {y!r} 0.074 axis -1.0 -0.0 -0.0 period {T_R!r}" in text
+    assert f"mesh roll_lower rotate origin 0.0 {-y!r} 0.074 axis 1.0 0.0 0.0 period {T_R!r}" in text
+    n_out = plan["steps_per_output"]
+    assert n_out * plan["dt"] == pytest.approx(tiny.dem.output_interval)
+    assert text.count(f"\nrun {n_out}\n") == round(plan["t_end"] / plan["output_interval"])
+    assert text.count("delete_atoms region outlet compress no") == text.count(f"\nrun {n_out}\n")
+    # gathering starts when the screw angle is a multiple of 2π (loading at a quarter speed)
+    w = 2 * np.pi / T
+    theta = 0.25 * w * plan["t_transient"] + w * (plan["t_gathering"] - plan["t_transient"])
+    assert abs(theta / (2 * np.pi) - round(theta / (2 * np.pi))) < w * plan["output_interval"] / (2 * np.pi)
+    assert json.loads((tmp_path / "schedule.json").read_text())["t_end"] == plan["t_end"]
+
+
+def test_refusals(tiny, tmp_path):
+    coh = tiny.model_copy(deep=True)
+    coh.effects.dem.cohesion = "elastoplastic"
+    with pytest.raises(UnsupportedByLiggghts, match="cohesion"):
+        scene_deck(coh, tmp_path)
+
+
+def test_dry_run_prints_command(tiny, tmp_path, capsys):
+    m = run_scene(tiny, tmp_path, dry_run=True, np=2, loading_time=0.01, transient_time=0.0, gathering_time=0.01,
+                  align_gathering=False)
+    assert m["status"] == "dry_run" and "-np 2" in m["command"] and "in.deck" in capsys.readouterr().out
+    assert json.loads((tmp_path / "metrics.json").read_text())["status"] == "dry_run"
+
+
+@needs_liggghts
+@pytest.mark.liggghts
+def test_short_run_writes_contracts(tiny, tmp_path):
+    from pipeline.contracts.particles import read_particles
+    from pipeline.contracts.throughput import read_throughput
+
+    m = run_scene(tiny, tmp_path, loading_time=0.01, transient_time=0.01, gathering_time=0.01,
+                  align_gathering=False, resolution=0.004)
+    assert m["status"] == "ok" and m["steps"] == 3 * m["steps_per_output"]
+    tp = read_throughput(tmp_path / "throughput.h5")
+    assert tp["volume_rate"].shape == (3, 5)
+    with read_particles(tmp_path / "particles.h5") as pf:
+        full = pf.groups["full"]
+        snap = full.snapshot(0)
+        assert len(snap["ids"]) == m["particles_initial"]
+        assert np.all(snap["position"][:, 2] < m["z_out"])
+        assert "plane" in pf.groups
