@@ -8,7 +8,7 @@ import pytest
 from dem.liggghts.convert import convert_dumps, plane_crossings, throughput_from_frames
 from dem.liggghts.deck import Deck
 from dem.liggghts.runner import run_liggghts
-from pipeline.contracts.liggghts_dump import ContractError, DumpFrame, iter_dumps
+from pipeline.contracts.liggghts_dump import ContractError, DumpFrame
 
 from liggghts_helpers import needs_liggghts
 
