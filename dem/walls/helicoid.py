@@ -288,6 +288,8 @@ def helicoid_contacts(par, x, y, z, r, out_overlap, out_normal, out_key):
         return 0
     rho = math.sqrt(x * x + y * y)
     phi = math.atan2(y, x)
+    if not (rho < math.inf and abs(z) < math.inf):
+        return 0
     depth, nx, ny, nz = _inside_depth(RS, RB, th, lam, ps, pe, zr, rho, phi, z, x, y)
     if depth >= 0.0:
         out_overlap[0] = r + depth
@@ -303,7 +305,7 @@ def helicoid_contacts(par, x, y, z, r, out_overlap, out_normal, out_key):
     for j in range(n):
         c = c0 if j == 0 else (c1 if j == 1 else c2)
         ok, psi, f = _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c, r)
-        if not ok or f >= r2 or abs(psi - psi_prev) < 1e-9:
+        if not ok or not (f < r2) or abs(psi - psi_prev) < 1e-9:
             continue
         psi_prev = psi
         # nearest point of the cross-section at psi

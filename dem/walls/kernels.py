@@ -107,7 +107,7 @@ def wall_contacts(W, w, t, px, py, pz, r, out_overlap, out_normal, out_vwall, ou
             n = helicoid_contacts(W.par[w], x, y, z, r, out_overlap, out_normal, out_key)
         else:
             d, nx, ny, nz = _closest_single(W, w, kind, x, y, z)
-            if d >= r or out_overlap.shape[0] == 0:
+            if not (d < r) or out_overlap.shape[0] == 0:  # also rejects a NaN position: never write NaN
                 return 0
             out_overlap[0] = r - d
             out_normal[0, 0] = nx

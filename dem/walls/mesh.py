@@ -130,7 +130,7 @@ def mesh_contacts(W, m, px, py, pz, r, out_overlap, out_normal, out_key):
                     tri = W.cell_items[it]
                     qx, qy, qz = closest_point_triangle(px, py, pz, W.tri_x[tri])
                     d2 = (px - qx) ** 2 + (py - qy) ** 2 + (pz - qz) ** 2
-                    if d2 >= r2:
+                    if not (d2 < r2):  # also skips NaN
                         continue
                     seen = False
                     for a in range(nt):

@@ -99,3 +99,29 @@ def test_active_window():
 def test_bad_input_names_parameter(call, word):
     with pytest.raises(WallInputError, match=word):
         call(WallSet())
+
+
+def test_nan_position_gives_no_contact_never_nan():
+    ws = WallSet()
+    ws.add_plane((0, 0, 0), (0, 0, 1))
+    ws.add_helicoid((0, 0, 0), (0, 0, 1), 0.0195, 0.0095, 0.0175, 0.005, 0.0, 0.1)
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]])
+    ws.add_mesh(V, np.array([[0, 1, 2]]))
+    W = ws.compile()
+    ov, nn, vw, kk = _out()
+    for w in range(3):
+        assert wall_contacts(W, w, 0.0, math.nan, 0.01, 0.0, 0.001, ov, nn, vw, kk) == 0
+
+
+def test_capacity_keeps_deepest_contact():
+    # sphere bridging two flights (gap 2.5 mm < 2r): two contacts; with one slot the deeper one is kept
+    ws = WallSet()
+    ws.add_helicoid((0, 0, 0), (0, 0, 1), 0.0195, 0.0095, 0.0175, 0.017, 0.0, 0.1)
+    W = ws.compile()
+    q = (0.014, 0.0, 0.5 * 0.0195 + 2 * 0.0195 + 2e-4)
+    ov, nn, vw, kk = _out(4)
+    assert wall_contacts(W, 0, 0.0, *q, 0.0015, ov, nn, vw, kk) == 2
+    deepest = ov[:2].max()
+    ov1, nn1, vw1, kk1 = _out(1)
+    assert wall_contacts(W, 0, 0.0, *q, 0.0015, ov1, nn1, vw1, kk1) == 1
+    assert ov1[0] == pytest.approx(deepest, rel=1e-12)
