@@ -29,7 +29,7 @@ _RANGES = {
     "v0_rel": (1e-6, 1.0, "friction smoothing speed v_0 / (ω_R R)"),
     "penalty": (1.0, 1e9, "penalty factor γ of u·n = 0 (κ = γ B / (ε̇_ref h))"),
     "degree_u": (1, 2, "polynomial degree of the velocity"),
-    "quad_degree": (1, 6, "quadrature degree of the material terms"),
+    "quad_degree": (0, 8, "quadrature degree of the material terms (0: 4 on hexahedra, 2 on tetrahedra)"),
     "dt": (1e-6, 10.0, "s, time step of the density march"),
     "snes_rtol": (1e-14, 1e-2, "relative Newton tolerance"),
     "snes_max_it": (1, 200, "Newton iterations per solve"),
@@ -54,7 +54,7 @@ class FlowSettings:
     v0_rel: float = 0.1
     penalty: float = 1e4
     degree_u: int = 2
-    quad_degree: int = 2
+    quad_degree: int = 0
     dt: float = 0.05
     snes_rtol: float = 1e-8
     snes_max_it: int = 30

@@ -102,7 +102,9 @@ class NipFlow:
 
         x = ufl.SpatialCoordinate(mesh)
         self.x_ufl = x
-        md = {"quadrature_degree": s.quad_degree}
+        # Q2 hexahedra with 2x2x2 Gauss points (degree <= 3) admit hourglass modes (see fem/verify.py, die column)
+        qd = s.quad_degree or (4 if mesh.topology.cell_name() == "hexahedron" else 2)
+        md = {"quadrature_degree": qd}
         ds = ufl.Measure("ds", domain=mesh, subdomain_data=facet_tags, metadata=md)
         self.ds = ds
         dx = ufl.Measure("dx", domain=mesh, metadata=md)

@@ -1,0 +1,283 @@
+"""Verification cases of the FEM flow (docs/fem-flow.md); the material cases live in fem/verify_material.py.
+
+Each case returns the dict of the verification interface.  ``quick=True`` runs the CI variants: a short nip domain
+(the last 2 cm before the gap, roll angle ≤ 23.5°) on a coarse hex mesh; the full variants use the whole domain
+from the inlet plane z1 and finer meshes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import h5py  # noqa: F401  -- before dolfinx (see fem/stage.py)
+import numpy as np
+
+__all__ = ["run_cases", "case_mass_balance_steady", "case_uniform_inlet_width_symmetry",
+           "case_mesh_convergence_peak_pressure", "case_die_compaction_density_curve",
+           "case_johanson_peak_pressure_ratio", "case_inlet_period_in_nip"]
+
+_CACHE: dict = {}
+
+
+def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
+    expected, measured = float(expected), float(measured)
+    if rel_error is None:
+        rel_error = abs(measured - expected) / abs(expected) if expected != 0 else abs(measured)
+    rel_error = float(rel_error)
+    return {"name": name, "quantity": quantity, "unit": unit, "expected": expected, "measured": measured,
+            "rel_error": rel_error, "tolerance": float(tolerance),
+            "passed": bool(np.isfinite(rel_error) and rel_error <= tolerance), "parameters": parameters}
+
+
+def _base(quick: bool, **flow_kw):
+    from fem.flow import FlowSettings
+    from fem.stage import FEMSettings
+    from meshes.nip_mesh import NipGeometry, NipMeshParams
+    if quick:
+        geo = NipGeometry(z_in=0.19)
+        mesh = NipMeshParams(n_z=6, n_y=2, n_x=3)
+        dt = 1.25 / 12
+    else:
+        geo = NipGeometry(z_in=0.18)
+        mesh = NipMeshParams(n_z=12, n_y=3, n_x=6)
+        dt = 1.25 / 24
+    flow = FlowSettings(dt=dt, **flow_kw)
+    return FEMSettings(geometry=geo, mesh=mesh, flow=flow, n_x_out=9 if quick else 21, n_angle_out=13)
+
+
+def _uniform_run(quick: bool):
+    """Uniform inlet, frictionless seals, marched to a steady state (shared by three cases)."""
+    key = ("uniform", quick)
+    if key not in _CACHE:
+        from fem.stage import _default_speed, run_settings, uniform_inlet
+        st = _base(quick, mu_seal=0.0)
+        st = replace(st, t_end=6.0 if quick else 8.0, record_from=0.0)
+        U = _default_speed(st)
+        m = run_settings(st, uniform_inlet(U))
+        _CACHE[key] = (st, U, m)
+    return _CACHE[key]
+
+
+def case_mass_balance_steady(quick: bool = False) -> dict:
+    """Inlet mass rate ∫ρ u·n over the inlet equals the outlet rate in the (periodic) steady state, last period."""
+    st, U, m = _uniform_run(quick)
+    s = m["_series"]
+    n = max(2, int(round(st.period / st.flow.dt)))
+    qi, qo = float(np.mean(s["mass_in"][-n:])), float(np.mean(s["mass_out"][-n:]))
+    return _case("mass_balance_steady", "outlet_mass_rate", "m^3/s (relative density x volume rate)", qi, qo, 0.01,
+                 {"inlet_speed_m_s": U, "rho_in": st.flow.rho_in, "t_end_s": st.t_end, "window_s": n * st.flow.dt,
+                  "inlet_area_m2": float(st.geometry.area(st.geometry.z_in)), "quick": quick,
+                  "expected_is": "rho_in * U * inlet area (the prescribed inflow)"})
+
+
+def case_uniform_inlet_width_symmetry(quick: bool = False) -> dict:
+    """Uniform inlet, frictionless seals: ribbon density and peak roll pressure uniform over the width (max dev.)."""
+    st, U, m = _uniform_run(quick)
+    s = m["_series"]
+    rho = s["density_gap"][-1]
+    pk = np.max(0.5 * (s["pressure_upper"][-1] + s["pressure_lower"][-1]), axis=0)
+    dev = max(float((rho.max() - rho.min()) / rho.mean()), float((pk.max() - pk.min()) / pk.mean()))
+    return _case("uniform_inlet_width_symmetry", "max_relative_spread_over_width", "1", 0.0, dev, 0.01,
+                 {"mu_seal": 0.0, "inlet_speed_m_s": U, "rho_gap_min_max": [float(rho.min()), float(rho.max())],
+                  "peak_pressure_min_max_Pa": [float(pk.min()), float(pk.max())], "quick": quick}, rel_error=dev)
+
+
+def case_johanson_peak_pressure_ratio(quick: bool = False) -> list[dict]:
+    """Peak pressure and nip angle of the uniform-inlet FEM vs Johanson (1965) for the same powder and roll.
+
+    Johanson: :func:`fem.johanson.johanson_for_dpc` with the FEM's mean pressure at the most upstream roll angle as
+    the feed pressure (the slip region upstream is not integrated).  Tolerance of the nip angle 25 % (2-D FEM and
+    Johanson nip angles agree within ~25 %, e.g. Dec, Zavaliangos & Cunningham, Powder Technol. 130 (2003) 265;
+    Michrafy et al., Powder Technol. 206 (2011) 154); the peak pressure is reported with a factor-2 tolerance
+    (rel_error ≤ 1 on the ratio), since Johanson's power law and no-slip assumption over-predict the peak."""
+    from fem.johanson import johanson_for_dpc
+    st, U, m = _uniform_run(quick)
+    s = m["_series"]
+    g = st.geometry
+    p_up = 0.5 * (s["pressure_upper"][-1] + s["pressure_lower"][-1])         # (na, nx)
+    feed = float(np.mean(p_up[-1]))
+    res, info = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=feed, rho_feed=st.flow.rho_in,
+                                 mu_wall=st.flow.mu_roll)
+    pk = float(np.mean(np.max(p_up, axis=0)))
+    nip = float(s["nip_angle"][-1])
+    par = {"feed_pressure_Pa": feed, "K": info.get("K"), "delta_rad": info.get("delta"),
+           "phi_w_rad": info.get("phi_w"), "D_roll": g.d_roll, "S": g.gap, "W": g.w_roll, "quick": quick,
+           "fem_domain_max_angle_rad": float(math.asin(min((g.z_gap - max(g.z_in, g.z_meet)) / g.radius, 1)))}
+    ratio = pk / res.peak_pressure
+    return [_case("johanson_peak_pressure_ratio", "peak_pressure_fem_over_johanson", "1", 1.0, ratio, 1.0,
+                  dict(par, fem_peak_Pa=pk, johanson_peak_Pa=res.peak_pressure)),
+            _case("johanson_nip_angle", "nip_angle", "rad", res.nip_angle, nip, 0.25, par)]
+
+
+def _sine_fit(t, y, T0):
+    """Least-squares y ≈ a + b t + c sin(2πt/T) + d cos(2πt/T); best T by a bounded scalar search around T0."""
+    from scipy.optimize import minimize_scalar
+
+    def res(T):
+        A = np.column_stack([np.ones_like(t), t - t.mean(), np.sin(2 * np.pi * t / T), np.cos(2 * np.pi * t / T)])
+        c, r, *_ = np.linalg.lstsq(A, y, rcond=None)
+        return float(np.sum((A @ c - y) ** 2)), c
+
+    Ts = np.linspace(0.5 * T0, 2.0 * T0, 61)
+    best = Ts[int(np.argmin([res(T)[0] for T in Ts]))]
+    o = minimize_scalar(lambda T: res(T)[0], bounds=(max(0.5 * T0, best - 0.05 * T0), min(2 * T0, best + 0.05 * T0)),
+                        method="bounded", options={"xatol": 1e-6 * T0})
+    T = float(o.x)
+    c = res(T)[1]
+    return T, float(np.hypot(c[2], c[3])), float(np.arctan2(c[3], c[2]))
+
+
+def case_inlet_period_in_nip(quick: bool = False) -> list[dict]:
+    """Periodic inlet u_z = U (1 + a sin(2πt/T_S − πx/w)): ribbon density and pressure at A and B oscillate with T_S.
+
+    Fit over at least two periods after the transient; reports amplitude and the inlet-to-gap phase lag."""
+    from fem.stage import _default_speed, periodic_inlet, run_settings
+    key = ("periodic", quick)
+    if key not in _CACHE:
+        st = _base(quick, mu_seal=0.4)
+        T = st.period
+        t_tr = 2.5 if quick else 4.0
+        st = replace(st, t_end=t_tr + 2.0 * T + 1e-9, record_from=t_tr)
+        U = _default_speed(st)
+        amp = 0.2
+        m = run_settings(st, periodic_inlet(U, amp, T, st.geometry.w_roll))
+        _CACHE[key] = (st, U, amp, m)
+    st, U, amp, m = _CACHE[key]
+    s = m["_series"]
+    t = s["times"]
+    T = st.period
+    out = []
+    w = st.geometry.w_roll
+    for trace in ("density_A", "density_B", "pressure_A", "pressure_B"):
+        Tf, a, ph = _sine_fit(t, s[trace], T)
+        xs = -0.5 * w + 0.005 if trace.endswith("A") else 0.5 * w - 0.005
+        ph_in = -np.pi * xs / w                         # inlet phase at that x (sin argument offset)
+        lag = float(((ph_in - ph) % (2 * np.pi)) / (2 * np.pi) * T)
+        mean = float(np.mean(s[trace]))
+        out.append(_case("inlet_period_in_nip", f"period_of_{trace}", "s", T, Tf, 0.05,
+                         {"trace": trace, "amplitude": a, "relative_amplitude": a / mean if mean else float("nan"),
+                          "phase_lag_s": lag, "inlet_amplitude": amp, "inlet_speed_m_s": U,
+                          "fit_window_s": [float(t[0]), float(t[-1])], "quick": quick}))
+    return out
+
+
+def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
+    """Peak roll pressure on 3 meshes (refine 1, 2, 4 in quick: the frozen-density first solve at ρ = ρ_in; full:
+    the marched steady state); Richardson: observed order p = log2(|P1 − P2| / |P2 − P3|), extrapolated P∞.
+
+    Passed when the finest value is within 5 % of the Richardson extrapolation."""
+    from fem.flow import NipFlow, table_from_material
+    from fem.flow.outputs import NipProbe
+    from fem.stage import _default_speed, run_settings, uniform_inlet
+    from meshes.nip_mesh import build_nip_mesh
+    st = _base(quick, mu_seal=0.0)
+    U = _default_speed(st)
+    refs = (1.0, 2.0, 4.0) if quick else (1.0, 1.5, 2.25)
+    peaks = []
+    for r in refs:
+        mp = replace(st.mesh, refine=r, n_x=1 if quick else st.mesh.n_x)
+        if quick:
+            mesh, ft = build_nip_mesh(st.geometry, mp)
+            fl = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(), uniform_inlet(U))
+            fl.initialise()
+            pr = NipProbe(fl, nx=3, na=41)
+            o = pr.sample()
+            pk = 0.5 * (o["pressure_upper"] + o["pressure_lower"])
+            peaks.append(float(np.max(pk[1:-1, 1])))           # away from the last row (outlet corner)
+        else:
+            m = run_settings(replace(st, mesh=mp, t_end=6.0), uniform_inlet(U))
+            peaks.append(m["peak_pressure_Pa"])
+    p1, p2, p3 = peaks
+    ratio = abs(p1 - p2) / max(abs(p2 - p3), 1e-300)
+    h_ratio = refs[1] / refs[0]
+    order = math.log(ratio) / math.log(h_ratio) if ratio > 0 else float("nan")
+    p_inf = p3 + (p3 - p2) / (h_ratio ** order - 1) if np.isfinite(order) and order > 0 else p3
+    return _case("mesh_convergence_peak_pressure", "peak_pressure_finest", "Pa", p_inf, p3, 0.05,
+                 {"refinements": list(refs), "peaks_Pa": peaks, "observed_order": order, "quick": quick,
+                  "what": "frozen density rho_in (first solve)" if quick else "marched steady state"})
+
+
+def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dict:
+    """Single column of elements in confined uniaxial compaction (FE solve of the flow stress, density advanced by
+    mass conservation from the FE rate) against the direct die integration of fem.material.die.
+
+    Q2 hexahedra need quadrature degree 4 (3×3×3 Gauss points): with degree 2 or 3 (2×2×2, reduced integration) this
+    column converges to a spurious hourglass state with alternating compaction and dilation (σ_zz 65 % off)."""
+    import dolfinx_solver  # noqa: F401
+    import basix.ufl
+    import dolfinx
+    import dolfinx.fem.petsc
+    import ufl
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from fem.flow import dpc_nodal, stress_ufl, table_from_material
+    from fem.material.die import die_compaction_curve
+
+    comm = MPI.COMM_WORLD
+    H0, a = 0.01, 0.002
+    n = 4 if quick else 10
+    mesh = dolfinx.mesh.create_box(comm, [[0, 0, 0], [a, a, H0]], [1, 1, n], dolfinx.mesh.CellType.hexahedron)
+    V = dolfinx.fem.functionspace(mesh, basix.ufl.element("Lagrange", mesh.basix_cell(), 2, shape=(3,)))
+    table = table_from_material()
+    c = {k: dolfinx.fem.Constant(mesh, 0.0) for k in ("Pa", "A", "A_t", "B")}
+    rate = 1.0                                    # 1/s axial compaction rate
+    eps0 = 1e-6 * rate
+    r0 = dolfinx.fem.Constant(mesh, eps0)
+    cv = dolfinx.fem.Constant(mesh, 0.0)
+    u, v = dolfinx.fem.Function(V), ufl.TestFunction(V)
+    sig = stress_ufl(ufl.sym(ufl.grad(u)), c["Pa"], c["A"], c["A_t"], c["B"], r0, cv)
+    F = ufl.inner(sig, ufl.sym(ufl.grad(v))) * ufl.dx(metadata={"quadrature_degree": qdeg})
+    fdim = 2
+    bcs = []
+    for i, loc in ((0, lambda x: np.isclose(x[0], 0) | np.isclose(x[0], a)),
+                   (1, lambda x: np.isclose(x[1], 0) | np.isclose(x[1], a)),
+                   (2, lambda x: np.isclose(x[2], 0))):
+        f = dolfinx.mesh.locate_entities_boundary(mesh, fdim, loc)
+        bcs.append(dolfinx.fem.dirichletbc(0.0, dolfinx.fem.locate_dofs_topological(V.sub(i), fdim, f), V.sub(i)))
+    ftop = dolfinx.mesh.locate_entities_boundary(mesh, fdim, lambda x: np.isclose(x[2], H0))
+    bcs.append(dolfinx.fem.dirichletbc(-rate * H0, dolfinx.fem.locate_dofs_topological(V.sub(2), fdim, ftop),
+                                       V.sub(2)))
+    prob = dolfinx.fem.petsc.NonlinearProblem(
+        F, u, bcs=bcs, petsc_options_prefix="die_column_",
+        petsc_options={"snes_type": "newtonls", "snes_rtol": 1e-10, "snes_atol": 1e-9, "snes_stol": 0.0,
+                       "snes_max_it": 50, "ksp_type": "preonly",
+                       "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
+    ev_form = dolfinx.fem.form(ufl.tr(ufl.sym(ufl.grad(u))) * ufl.dx)
+    szz_form = dolfinx.fem.form(-sig[2, 2] * ufl.dx)
+    vol = a * a * H0
+    rho, rho_end = 0.30, (0.6 if quick else 0.85)
+    n_steps = 8 if quick else 30
+    dlnr = math.log(rho_end / rho) / n_steps
+    rhos, sz = [], []
+    u.interpolate(lambda x: np.vstack([0 * x[0], 0 * x[0], -0.5 * rate * x[2]]))   # start away from the solution
+    for k in range(n_steps):
+        rho_mid = rho * math.exp(0.5 * dlnr)
+        p = dpc_nodal(np.array([rho_mid]), table)
+        for kk in c:
+            c[kk].value = float(getattr(p, kk)[0])
+        prob.solve()
+        if prob.solver.getConvergedReason() <= 0:
+            raise RuntimeError("die column: Newton did not converge")
+        ev = comm.allreduce(dolfinx.fem.assemble_scalar(ev_form)) / vol      # = −rate (homogeneous)
+        dt = dlnr / (-ev)                                                    # dρ/ρ = −ε̇_v dt
+        rho = rho * math.exp(-ev * dt)
+        rhos.append(rho_mid)
+        sz.append(comm.allreduce(dolfinx.fem.assemble_scalar(szz_form)) / vol)
+    rhos, sz = np.array(rhos), np.array(sz)
+    ref = die_compaction_curve(rhos).axial_stress
+    err = np.abs(sz / ref - 1.0)
+    k = int(np.argmax(err))
+    return _case("die_compaction_density_curve", "axial_stress", "Pa", ref[k], sz[k], 0.01,
+                 {"rho_range": [float(rhos[0]), float(rhos[-1])], "n_elements": n, "eps0_over_rate": eps0 / rate,
+                  "final_rho": rho, "final_rho_expected": rho_end, "max_rel_error": float(err.max()),
+                  "quick": quick})
+
+
+def run_cases(quick: bool = False) -> list[dict]:
+    cases = [case_die_compaction_density_curve(quick), case_mass_balance_steady(quick),
+             case_uniform_inlet_width_symmetry(quick)]
+    cases += case_johanson_peak_pressure_ratio(quick)
+    cases.append(case_mesh_convergence_peak_pressure(quick))
+    cases += case_inlet_period_in_nip(quick)
+    return cases
