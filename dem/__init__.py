@@ -1,1 +1,11 @@
-"""dem package."""
+"""rollcomp DEM engine: Numba soft-sphere DEM (Hertz-Mindlin as LIGGGHTS 3.8, rolling friction CDT/EPSD2,
+walls from dem.walls, insertion/removal, periodic z, time-step guard, checkpoints). Guide: docs/dem-engine.md.
+"""
+from .contact import ContactModel
+from .engine import (Callback, DemSetup, Insertion, Particles, Periodic, Removal, Simulation, SimulationError)
+from .materials import DemInputError, Material, MaterialTable
+from .timestep import TimeStepError, hertz_time, rayleigh_time
+
+__all__ = ["Simulation", "DemSetup", "Particles", "Insertion", "Removal", "Periodic", "Callback", "ContactModel",
+           "Material", "MaterialTable", "DemInputError", "SimulationError", "TimeStepError", "rayleigh_time",
+           "hertz_time"]

@@ -7,7 +7,7 @@ Not importable on its own: :mod:`dem.codegen` prepends a header defining the com
 import numpy as np
 from numba import njit, prange
 
-from dem.neighbour import build_pairs, split_chunks
+# build_pairs, split_chunks: dem/neighbour.py is appended to the generated module (same-module calls)
 
 S = MAX_WALL_CONTACTS
 STATUS_OK = 0
@@ -309,9 +309,9 @@ def first_bad(a):
     return -1
 
 @njit(cache=True)
-def advance(nsteps, t0, dt, S_, NB, WC, P, walls, nw, gx, gy, gz, skin, L, z0, wall_speed, t_build,
+def advance(nsteps, step0, dt, S_, NB, WC, P, walls, nw, gx, gy, gz, skin, L, z0, wall_speed, t_build,
             max_overlap, check_every, fbuf, tbuf, ovbuf, ovidx, dmax, stats):
-    """Run up to ``nsteps`` steps from t0. Returns (status, steps done, particle, value, NB, WC, t_build).
+    """Run up to ``nsteps`` steps from step ``step0`` (t = step dt, independent of how a run is chunked). Returns (status, steps done, particle, value, NB, WC, t_build).
 
     ``stats`` (int64 array) counts [rebuilds, steps]; status STATUS_OVERLAP / STATUS_NONFINITE stop the loop
     after the offending step (particle index and the overlap ratio / −1 returned).
@@ -319,7 +319,7 @@ def advance(nsteps, t0, dt, S_, NB, WC, P, walls, nw, gx, gy, gz, skin, L, z0, w
     x, v, w, f, tq, r, m, inertia, mat, ids, xref = S_
     nch = fbuf.shape[0]
     for s in range(nsteps):
-        t = t0 + (s + 1) * dt
+        t = (step0 + s + 1) * dt
         kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax)
         dm = np.sqrt(dmax.max())
         if dm > 0.5 * skin or dm + wall_speed * (t - t_build) > skin:

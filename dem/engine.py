@@ -136,14 +136,19 @@ class DemSetup:
 
 
 def _compile_walls(walls):
-    """WallArrays from a WallSet / WallArrays / None."""
+    """(compiled wall data, kernel module name) from a WallSet-like builder / compiled data / None.
+
+    The kernel module is the builder's (or data's) ``kernel_module`` attribute, default ``"dem.walls"``."""
     if walls is None:
-        return None
+        return None, None
+    module = getattr(walls, "kernel_module", "dem.walls")
     if hasattr(walls, "compile"):
         walls = walls.compile()
-    if not hasattr(walls, "kind"):
-        raise DemInputError(f"walls = {type(walls).__name__}: expected a dem.walls.WallSet or WallArrays")
-    return walls
+    try:
+        len(walls.kind), walls.material
+    except (AttributeError, TypeError):
+        raise DemInputError(f"walls = {type(walls).__name__}: expected a dem.walls.WallSet or WallArrays") from None
+    return walls, module
 
 
 class Simulation:
@@ -164,11 +169,11 @@ class Simulation:
         self.periodic = setup.periodic is not None
         self.L = setup.periodic.length if self.periodic else 1.0
         self.z0 = setup.periodic.z0 if self.periodic else 0.0
-        self.walls = _compile_walls(setup.walls)
+        self.walls, self.wall_module = _compile_walls(setup.walls)
         self.wdata = self.walls if self.walls is not None else np.zeros(1)
         self.nw = len(self.walls.kind) if self.walls is not None else 0
         self.wall_materials = [int(k) for k in self.walls.material] if self.walls is not None else []
-        self.kernels = make_stepper(self.model, self.periodic, self.walls is not None)
+        self.kernels = make_stepper(self.model, self.periodic, self.wall_module)
         self.rebuild_fn, self.forces_fn, self.advance_fn = (self.kernels.rebuild, self.kernels.forces,
                                                             self.kernels.advance)
         self.g = np.asarray(setup.gravity, float)
@@ -295,9 +300,9 @@ class Simulation:
         """Bound (m/s) of how fast the walls' distance fields change over [t0, t1] (rebuild criterion)."""
         if self.walls is None:
             return 0.0
-        from dem.walls import wall_max_approach_speed  # noqa: PLC0415
-        return max((max(wall_max_approach_speed(self.walls, w, t0), wall_max_approach_speed(self.walls, w, t1))
-                    for w in range(self.nw)), default=0.0)
+        import importlib  # noqa: PLC0415
+        speed = importlib.import_module(self.wall_module).wall_max_approach_speed
+        return max((max(speed(self.walls, w, t0), speed(self.walls, w, t1)) for w in range(self.nw)), default=0.0)
 
     # ---------------------------------------------------------------- public helpers
     @property
@@ -414,7 +419,7 @@ class Simulation:
                     k = int(math.ceil((self._checkpoint_next - self.t) / dt - 1e-9))
                     chunk = min(chunk, max(1, k))
                 w0 = time.perf_counter()
-                st = self.advance_fn(chunk, self.t, dt, self._S(), self.NB, self.WC, self.P, self.wdata, self.nw,
+                st = self.advance_fn(chunk, self.step, dt, self._S(), self.NB, self.WC, self.P, self.wdata, self.nw,
                                      g[0], g[1], g[2], self.skin, self.L, self.z0,
                                      self.wall_speed(self.t, self.t + chunk * dt), self.t_build,
                                      self.setup.max_overlap, self.setup.check_every, self.fbuf, self.tbuf,
@@ -422,7 +427,7 @@ class Simulation:
                 status, nd, bad, val, self.NB, self.WC, self.t_build = st
                 self.step += nd
                 done += nd
-                self.t = self.t + nd * dt
+                self.t = self.step * dt
                 self.n_rebuilds = int(self.stats[0]) + 0
                 bar.update(self.t, self.step, self.n * nd, time.perf_counter() - w0)
                 if status != STATUS_OK:

@@ -55,18 +55,26 @@ def w_material(walls, w):
     return 0
 """
 
-_WALLS = ("from dem.walls import wall_contacts as w_contacts, wall_distance as w_distance, "
+_WALLS = ("from {mod} import wall_contacts as w_contacts, wall_distance as w_distance, "
           "wall_is_active as w_active, wall_material as w_material\n")
 
 
-def make_stepper(model, periodic: bool, walls: bool):
+def make_stepper(model, periodic: bool, walls: str | None):
     """Generated module of one scene variant with ``rebuild``, ``forces``, ``advance`` (and helpers).
 
     ``model``: :class:`dem.contact.ContactModel`; ``periodic``: minimum image along z; ``walls``: the scene has
-    walls (dem.walls kernels) or not (no-op stand-ins, the wall pass costs one comparison per particle).
+    walls: the module providing the wall kernels (``"dem.walls"``, or ``"dem.plane_standin"``), or None (no-op
+    stand-ins: the wall pass then costs one comparison per particle).
     """
     header = ("import numpy as np\n" + pair_header(model) + pair_body()
               + f"\nPERIODIC = {bool(periodic)}\nMAX_WALL_CONTACTS = {MAX_WALL_CONTACTS}\n"
-              + (_WALLS if walls else _NO_WALLS))
-    body = (Path(__file__).with_name("_step_template.py")).read_text()
-    return load_variant("step", header, body)
+              + (_WALLS.format(mod=walls) if walls else _NO_WALLS))
+    here = Path(__file__).parent
+    body = (here / "_step_template.py").read_text() + "\n" + (here / "neighbour.py").read_text().replace("from __future__ import annotations\n", "")
+    deps = [here / "neighbour.py", *sorted((here / "contact").glob("*.py"))]
+    if walls:
+        import importlib  # noqa: PLC0415
+        mod = importlib.import_module(walls)
+        src = Path(mod.__file__)
+        deps += sorted(src.parent.rglob("*.py")) if src.name == "__init__.py" else [src]
+    return load_variant("step", header, body, deps)

@@ -68,4 +68,6 @@ def pair_body() -> str:
 
 def make_pair_kernel(model: ContactModel):
     """Return the @njit pair kernel for ``model`` (generated module, cached on disk by Numba)."""
-    return load_variant("pair", pair_header(model), _PAIR_BODY).pair
+    from pathlib import Path  # noqa: PLC0415
+    deps = sorted(Path(__file__).parent.glob("*.py"))
+    return load_variant("pair", pair_header(model), _PAIR_BODY, deps).pair

@@ -1,0 +1,68 @@
+"""Checkpoint/restart: the full state (particles, forces, contact lists and history, wall contact slots, counters,
+RNG state, time, step) in one ``.npz``, written atomically (temporary file, then ``os.replace``).
+
+With the same setup and thread count, a resumed run reproduces the uninterrupted trajectory exactly (the lists, the
+displacement reference and the last build time are restored, so rebuilds happen at the same steps).
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .materials import DemInputError
+
+__all__ = ["write_checkpoint", "read_checkpoint", "FORMAT"]
+
+FORMAT = "rollcomp.dem.checkpoint/1"
+_ARRAYS = ("position", "velocity", "omega", "force", "torque", "radius", "mass", "inertia", "material", "ids",
+           "xref")
+_SCALARS = ("t", "step", "inserted", "removed", "inserted_mass", "removed_mass", "n_rebuilds", "t_build",
+            "_next_id", "_checkpoint_next")
+
+
+def write_checkpoint(sim, path) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = {k: getattr(sim, k) for k in _ARRAYS}
+    for k, a in zip(("nb_start", "nb_j", "nb_hist", "nb_chunks"), sim.NB):
+        data[k] = a
+    for k, a in zip(("wc_start", "wc_w", "wc_key", "wc_hist"), sim.WC):
+        data[k] = a
+    meta = {k: getattr(sim, k) for k in _SCALARS}
+    meta.update(format=FORMAT, ins_done=sim._ins_done, rng=sim.rng.bit_generator.state, stats=sim.stats.tolist(),
+                threads=sim.nch, n=sim.n)
+    data["meta"] = np.array(json.dumps(meta, default=float))
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    with open(tmp, "wb") as fh:
+        np.savez(fh, **data)
+    os.replace(tmp, path)
+
+
+def read_checkpoint(cls, setup, path):
+    path = Path(path)
+    try:
+        z = np.load(path, allow_pickle=False)
+        meta = json.loads(str(z["meta"]))
+    except (OSError, KeyError, ValueError) as exc:
+        raise DemInputError(f"checkpoint {path}: cannot be read ({exc})") from None
+    if meta.get("format") != FORMAT:
+        raise DemInputError(f"checkpoint {path}: format {meta.get('format')!r}, expected {FORMAT!r}")
+    if int(meta["threads"]) != setup.threads:
+        raise DemInputError(f"checkpoint {path}: written with threads = {meta['threads']}, setup has "
+                            f"threads = {setup.threads} (the force chunks would differ)")
+    sim = cls(setup, _state=True)
+    for k in _ARRAYS:
+        setattr(sim, k, np.ascontiguousarray(z[k]))
+    sim.NB = tuple(np.ascontiguousarray(z[k]) for k in ("nb_start", "nb_j", "nb_hist", "nb_chunks"))
+    sim.WC = tuple(np.ascontiguousarray(z[k]) for k in ("wc_start", "wc_w", "wc_key", "wc_hist"))
+    for k in _SCALARS:
+        setattr(sim, k, meta[k])
+    sim.step = int(sim.step)
+    sim._ins_done = list(meta["ins_done"])
+    sim.rng.bit_generator.state = meta["rng"]
+    sim.stats[:] = meta["stats"]
+    sim._alloc_buffers()
+    return sim
