@@ -1,0 +1,697 @@
+"""Chapter-2 periodic screw conveyor: geometry and walls from the scene, fill-settle-cut, the screw run, and the
+measurements of thesis section 2.2 (SI units throughout: m, s, rad/s, m^3/s).
+
+Geometry (thesis 2.2, fig. 2.1): casing ρ = R_C, shaft ρ = R_S, helicoidal flight R_S..R_B of axial thickness δ
+and pitch l, z along the axis in the flow direction, y up (gravity −y), periodic along z over L = n l (5 pitches in
+the thesis). The walls are analytic (``dem.walls``); they extend one pitch beyond both ends of the periodic box so
+that a particle near z0 or z0 + L meets the blade turn it would meet in the infinite conveyor (the flight is
+periodic with l, and L is a multiple of l). The screw turns at ω_z = −ω for the clockwise sense seen from +z
+(flow towards the viewer), with a right-handed flight (λ = l/2π > 0) so that the flanks push along +z; the screw
+then lifts the particles on the x < 0 side, called *left* (h_L) as in the thesis (fig. 2.3a).
+
+Procedure: a loose lattice fills the annulus, settles under gravity with the screw at rest (top-ups refill the
+space freed by compaction), the particles whose centre lies above y = ε R_C are removed (eq. 2.1, ε = y/R_C), the
+screw starts; after a transient the quantities below are sampled every ``snapshot_interval``.
+
+Measurements (pure functions on particle arrays; the run only feeds them):
+
+* mean volume throughput ⟨V̇⟩: signed volume of the particles whose centre crosses ``n_sections`` axial planes one
+  pitch apart, per unit time, averaged over the planes and the gathering time (thesis 2.2). Positions are unwrapped
+  across the periodic boundary (minimum image between samples), and plane j (with all its images z_j + kL) is
+  crossed floor((z_u' − z_j)/L) − floor((z_u − z_j)/L) times between samples. Identity used in the tests: averaged
+  over the planes of a periodic box, this equals Σ V_i Δz_i / (L Δt).
+* levels h_L, h_R: the box is cut into ``n_slices`` axial slices (75 of 2 mm = 2 r_P over 15 cm); in each slice the
+  highest particle centre left (x < 0) and right (x > 0) of the axis is taken, its mean over the slices is
+  averaged over ``level_window`` (0.5 s = 10 snapshots) and the window means are averaged; reported as y/R_C, the
+  coordinate of ε (so a full conveyor gives h < 1, levels being counted at particle centres, fig. 2.6).
+* mean velocities: v̄_z (axial) and v̄_r = ||(v_x, v_y)|| (the thesis' "radial" component, the speed in the cross
+  section), particle means per snapshot, window-averaged like the levels, normalised by eq. 2.3:
+  v_z^screw = ω l/2π, v_r^screw = ω (R_C + R_S)/2.
+* efficiency η = ⟨V̇⟩ / ⟨V̇^max⟩ (eq. 2.4), ⟨V̇^max⟩ = S(ε) v_z^screw (eq. 2.5), S(ε) the part of the annulus
+  R_S < ρ < R_C below y = ε R_C; η_φ = η / φ with the thesis' constant packing fraction φ = 0.63; also
+  η_fill = ⟨V̇⟩ / (V_P/L · v_z^screw) with the particle volume V_P actually present (no packing assumption).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["ConveyorError", "ConveyorSettings", "ConveyorGeometry", "conveyor_geometry", "build_walls",
+           "build_materials", "epsilon_from_fill", "fill_from_epsilon", "occupied_area", "screw_velocities",
+           "Unwrapper", "plane_crossings", "ThroughputMeter", "slice_levels", "LevelMeter", "velocity_means",
+           "WindowMean", "efficiency", "lattice_fill", "settle", "run_point", "main"]
+
+
+class ConveyorError(ValueError):
+    """Bad conveyor input: names the parameter, the value and what is allowed."""
+
+
+# ============================================================================================ settings
+@dataclass
+class ConveyorSettings:
+    """Run settings of the conveyor scene that the scene schema does not carry (defaults from thesis 2.2 where it
+    gives them; the others are documented choices, docs/conveyor.md).
+
+    n_pitches: periodic length L = n_pitches · l (thesis 5); settle_time (s): settling under gravity per round;
+    settle_rounds: fill + settle rounds (top-ups refill what compaction frees); transient_time (s): screw running
+    before gathering (the thesis gathers after 10 s of steady state); gather_time (s): gathering; snapshot_interval
+    (s): 0.05 (thesis); level_window (s): 0.5 (thesis, 10 snapshots); slice_length (m): None = 2 r_P (thesis 2 mm);
+    packing_fraction: 0.63 (thesis); dt (s): None = the largest dt the engine's guard allows (rounded down);
+    threads: Numba threads; lattice_gap: relative gap of the fill lattice. Time step, restitution, friction and
+    the skin come from the scene (``dem.dt``, ``contacts``, ``dem.skin``); ``dt`` here overrides ``dem.dt``.
+    """
+
+    n_pitches: int = 5
+    settle_time: float = 0.4
+    settle_rounds: int = 3
+    transient_time: float = 10.0
+    gather_time: float = 10.0
+    snapshot_interval: float = 0.05
+    level_window: float = 0.5
+    slice_length: float | None = None
+    packing_fraction: float = 0.63
+    dt: float | None = None
+    threads: int = 1
+    lattice_gap: float = 0.02
+
+    def validate(self):
+        def pos(name, v):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ConveyorError(f"settings.{name} = {v!r}: must be a finite number > 0")
+        if not (isinstance(self.n_pitches, int) and self.n_pitches >= 1):
+            raise ConveyorError(f"settings.n_pitches = {self.n_pitches!r}: must be an integer >= 1")
+        if not (isinstance(self.settle_rounds, int) and self.settle_rounds >= 1):
+            raise ConveyorError(f"settings.settle_rounds = {self.settle_rounds!r}: must be an integer >= 1")
+        for name in ("settle_time", "gather_time", "snapshot_interval", "level_window"):
+            pos(name, getattr(self, name))
+        if not (self.transient_time >= 0):
+            raise ConveyorError(f"settings.transient_time = {self.transient_time!r}: must be >= 0 s")
+        if self.level_window < self.snapshot_interval:
+            raise ConveyorError(f"settings.level_window = {self.level_window!r} s: must be >= snapshot_interval "
+                                f"= {self.snapshot_interval!r} s")
+        if self.gather_time < self.level_window:
+            raise ConveyorError(f"settings.gather_time = {self.gather_time!r} s: must be >= level_window = "
+                                f"{self.level_window!r} s")
+        if self.slice_length is not None:
+            pos("slice_length", self.slice_length)
+        if self.dt is not None:
+            pos("dt", self.dt)
+        if not 0 < self.packing_fraction <= 1:
+            raise ConveyorError(f"settings.packing_fraction = {self.packing_fraction!r}: must be in (0, 1]")
+        if not (isinstance(self.threads, int) and self.threads >= 1):
+            raise ConveyorError(f"settings.threads = {self.threads!r}: must be an integer >= 1")
+        return self
+
+
+# ============================================================================================ geometry
+@dataclass
+class ConveyorGeometry:
+    """Derived dimensions (m, rad/s) of the periodic conveyor."""
+
+    R_S: float
+    R_B: float
+    R_C: float
+    pitch: float
+    thickness: float
+    n_pitches: int
+    omega: float              # |ω| (rad/s)
+    omega_z: float            # signed ω about +z (rad/s): −ω for clockwise seen from +z
+    z0: float = 0.0
+
+    @property
+    def L(self) -> float:
+        return self.n_pitches * self.pitch
+
+    @property
+    def lam(self) -> float:
+        """Lead per radian λ (m/rad) of the flight, signed so that λ ω_z < 0 (flanks move along +z)."""
+        return -math.copysign(self.pitch / (2 * math.pi), self.omega_z) if self.omega_z else self.pitch / (2 * math.pi)
+
+    @property
+    def rho_S(self) -> float:
+        """Shaft ratio ρ_S = R_S/R_C (thesis 2.3.1)."""
+        return self.R_S / self.R_C
+
+    @property
+    def lift_side(self) -> float:
+        """Sign of x on the side where the screw surfaces move up (v_y = ω_z x > 0): the thesis' left side."""
+        return 1.0 if self.omega_z > 0 else -1.0
+
+
+def conveyor_geometry(scene, n_pitches: int | None = None, *, shaft_radius: float | None = None,
+                      omega_rpm: float | None = None) -> ConveyorGeometry:
+    """Geometry of the ``scene``'s conveyor device (``device.kind: conveyor``); optional overrides of the shaft
+    radius (m), the screw speed (rpm) and the number of pitches."""
+    dev = scene.device
+    if getattr(dev, "kind", None) != "conveyor":
+        raise ConveyorError(f"device.kind = {getattr(dev, 'kind', None)!r}: the conveyor builder needs 'conveyor'")
+    s = dev.screw
+    R_S = s.shaft_radius if shaft_radius is None else float(shaft_radius)
+    rpm = s.omega_rpm if omega_rpm is None else float(omega_rpm)
+    n = int(round(s.length / s.pitch)) if n_pitches is None else int(n_pitches)
+    if n_pitches is None and abs(n * s.pitch - s.length) > 1e-9 * s.length:
+        raise ConveyorError(f"device.screw.length = {s.length!r}: must be a whole number of pitches "
+                            f"(pitch = {s.pitch!r}) for the periodic conveyor")
+    if n < 1:
+        raise ConveyorError(f"n_pitches = {n!r}: must be >= 1")
+    if not 0 < R_S < s.blade_radius < s.casing_radius:
+        raise ConveyorError(f"shaft_radius = {R_S!r}: need 0 < R_S < R_B = {s.blade_radius} < R_C = "
+                            f"{s.casing_radius} (m)")
+    if not (math.isfinite(rpm) and rpm > 0):
+        raise ConveyorError(f"omega_rpm = {rpm!r}: must be > 0 rpm")
+    omega = rpm * 2 * math.pi / 60
+    sense = -1.0 if s.rotation == "clockwise" else 1.0
+    return ConveyorGeometry(R_S=R_S, R_B=s.blade_radius, R_C=s.casing_radius, pitch=s.pitch,
+                            thickness=s.flight_thickness, n_pitches=n, omega=omega, omega_z=sense * omega)
+
+
+def build_walls(g: ConveyorGeometry, material: int = 1):
+    """``dem.walls.WallSet`` of casing (static), shaft and flight (turning about +z; ω set to 0 here, the run sets
+    it with ``set_omega``). Walls extend one pitch past both ends of the periodic box. Returns (wallset, screw wall
+    indices)."""
+    import dem.walls as W  # noqa: PLC0415
+
+    o = np.zeros(3)
+    Z = np.array([0.0, 0.0, 1.0])
+    a, b = g.z0 - g.pitch, g.z0 + g.L + g.pitch
+    rot = (o, Z, 0.0)
+    ws = W.WallSet()
+    ws.add_cylinder(o, Z, g.R_C, a, b, inner=True, material=material, name="casing")
+    w_shaft = ws.add_cylinder(o, Z, g.R_S, a, b, inner=False, material=material, rotation=rot, name="shaft")
+    w_flight = ws.add_helicoid(o, Z, g.pitch, g.R_S, g.R_B, g.thickness, a, b, handedness=1 if g.lam > 0 else -1,
+                               phase=0.0, u_dir=(1.0, 0.0, 0.0), material=material, rotation=rot, name="flight")
+    return ws, [w_shaft, w_flight]
+
+
+def build_materials(scene, mu_pc: float | None = None):
+    """MaterialTable: particles (0) and conveyor walls (1) from ``scene.particles`` / ``scene.walls``; pair values
+    from ``scene.contacts`` (restitution, sliding μ_PP, μ_PC (or ``mu_pc``), rolling μ_r when the scene's
+    rolling-friction effect is on)."""
+    from dem.materials import Material, MaterialTable  # noqa: PLC0415
+
+    p, w, c = scene.particles, scene.walls, scene.contacts
+    mt = MaterialTable()
+    mt.add(Material("particle", p.youngs_modulus, p.poisson, p.density))
+    mt.add(Material("conveyor", w.youngs_modulus, w.poisson, 7800.0))
+    rolling = scene.effects.dem.rolling_friction != "none"
+    mt.set_pair(0, 0, restitution=c.particle_particle.restitution, mu_slide=c.particle_particle.friction,
+                mu_roll=c.particle_particle.rolling_friction if rolling else 0.0)
+    mt.set_pair(0, 1, restitution=c.particle_wall.restitution,
+                mu_slide=c.particle_wall.friction if mu_pc is None else float(mu_pc),
+                mu_roll=c.particle_wall.rolling_friction if rolling else 0.0)
+    return mt
+
+
+# ============================================================================================ fill level, areas
+def epsilon_from_fill(fill: float) -> float:
+    """ε = 2 f − 1 for the fill fraction f of the casing height (5 % filling is ε = −0.9, thesis fig. 2.7)."""
+    f = float(fill)
+    if not 0 < f <= 1:
+        raise ConveyorError(f"fill = {fill!r}: the fill fraction must be in (0, 1]")
+    return 2 * f - 1
+
+
+def fill_from_epsilon(eps: float) -> float:
+    e = float(eps)
+    if not -1 < e <= 1:
+        raise ConveyorError(f"epsilon = {eps!r}: must be in (-1, 1] (eq. 2.1)")
+    return 0.5 * (e + 1)
+
+
+def _disc_area_below(R, h):
+    """Area of the disc of radius R (centre at y = 0) below y = h (m^2)."""
+    h = np.clip(h, -R, R)
+    return R * R * np.arccos(-h / R) + h * np.sqrt(np.maximum(R * R - h * h, 0.0))
+
+
+def occupied_area(eps, R_S, R_C):
+    """S(ε) of eq. 2.5: area of the annulus R_S < ρ < R_C below y = ε R_C (m^2)."""
+    h = np.asarray(eps, float) * R_C
+    return _disc_area_below(R_C, h) - _disc_area_below(R_S, h)
+
+
+def screw_velocities(omega, pitch, R_S, R_C):
+    """Eq. 2.3: (v_z^screw, v_r^screw) = (ω l/2π, ω (R_C + R_S)/2) (m/s) for ω in rad/s."""
+    return omega * pitch / (2 * math.pi), omega * (R_C + R_S) / 2
+
+
+def efficiency(throughput, eps, omega, pitch, R_S, R_C, packing_fraction=0.63):
+    """Eqs. 2.4-2.5: (η, η/φ) with ⟨V̇^max⟩ = S(ε) v_z^screw (throughput in m^3/s, ω in rad/s)."""
+    vz, _ = screw_velocities(omega, pitch, R_S, R_C)
+    vmax = occupied_area(eps, R_S, R_C) * vz
+    if not vmax > 0:
+        raise ConveyorError(f"epsilon = {eps!r}: S(ε) = 0, the efficiency is undefined")
+    eta = float(throughput) / float(vmax)
+    return eta, eta / packing_fraction
+
+
+# ============================================================================================ measurements
+class Unwrapper:
+    """Unwrapped axial positions of particles in a box periodic along z with length L (m): between two samples a
+    particle moves by the minimum image of its wrapped displacement (valid while |Δz| < L/2 between samples)."""
+
+    def __init__(self, L: float):
+        if not L > 0:
+            raise ConveyorError(f"L = {L!r}: the periodic length must be > 0 m")
+        self.L = float(L)
+        self.ids = None
+        self.z_wrapped = None
+        self.z = None
+
+    def update(self, ids, z):
+        """Feed the wrapped z (n,) of particles ``ids`` (n,); returns (previous unwrapped z, new unwrapped z) in
+        the order of ``ids`` (previous is None at the first call). The set of ids must not change."""
+        ids = np.asarray(ids, np.int64)
+        z = np.asarray(z, float)
+        order = np.argsort(ids, kind="stable")
+        ids_s, z_s = ids[order], z[order]
+        if self.ids is None:
+            self.ids, self.z_wrapped, self.z = ids_s, z_s.copy(), z_s.copy()
+            prev = None
+        else:
+            if len(ids_s) != len(self.ids) or np.any(ids_s != self.ids):
+                raise ConveyorError("Unwrapper.update: the particle ids changed between samples (the periodic "
+                                    "conveyor has no insertion or removal while it is measured)")
+            d = z_s - self.z_wrapped
+            d -= self.L * np.round(d / self.L)
+            prev = self.z.copy()
+            self.z = self.z + d
+            self.z_wrapped = z_s.copy()
+        inv = np.empty_like(order)
+        inv[order] = np.arange(len(order))
+        return (None if prev is None else prev[inv]), self.z[inv]
+
+
+def plane_crossings(z_prev, z_now, plane_z, L):
+    """Net signed number of crossings (n, n_planes) of the periodic planes z_j + kL by centres moving from the
+    unwrapped z_prev to z_now (positive along +z)."""
+    zp = np.asarray(plane_z, float)[None, :]
+    a = np.floor((np.asarray(z_now, float)[:, None] - zp) / L)
+    b = np.floor((np.asarray(z_prev, float)[:, None] - zp) / L)
+    return (a - b).astype(np.int64)
+
+
+class ThroughputMeter:
+    """Signed volume throughput (m^3/s) across axial planes of a periodic box, sampled at arbitrary times."""
+
+    def __init__(self, plane_z, L):
+        self.plane_z = np.asarray(plane_z, float)
+        self.L = float(L)
+        self.unwrap = Unwrapper(L)
+        self.t_last = None
+        self.times = []          # end time of each interval
+        self.rates = []          # (n_planes,) m^3/s per interval
+        self.flux = []           # Σ V_i Δz_i / (L Δt) per interval (m^3/s)
+        self.dts = []            # interval lengths (s)
+
+    def sample(self, t, ids, z, radius):
+        prev, now = self.unwrap.update(ids, z)
+        if prev is not None:
+            dt = t - self.t_last
+            if not dt > 0:
+                raise ConveyorError(f"ThroughputMeter.sample: time {t!r} does not advance past {self.t_last!r}")
+            vol = 4.0 / 3.0 * math.pi * np.asarray(radius, float) ** 3
+            n = plane_crossings(prev, now, self.plane_z, self.L)
+            self.rates.append((n * vol[:, None]).sum(0) / dt)
+            self.flux.append(float(np.sum(vol * (now - prev)) / (self.L * dt)))
+            self.times.append(t)
+            self.dts.append(dt)
+        self.t_last = t
+
+    def mean(self) -> float:
+        """Mean over planes and time (m^3/s): total crossed volume over total time."""
+        if not self.rates:
+            raise ConveyorError("ThroughputMeter.mean: fewer than two samples")
+        dts = np.asarray(self.dts)
+        r = np.asarray(self.rates)
+        return float((r.mean(1) * dts).sum() / dts.sum())
+
+    def per_plane(self) -> np.ndarray:
+        r = np.asarray(self.rates)
+        return r.mean(0)
+
+
+def slice_levels(position, z0, L, n_slices, lift_side=-1.0):
+    """Highest particle centre y (m) in each of ``n_slices`` equal axial slices of [z0, z0 + L), on the lifting
+    side (sign(x) = lift_side; the thesis' left, h_L) and on the other side (h_R). Returns (y_L, y_R), each
+    (n_slices,), NaN where a slice side holds no particle."""
+    p = np.asarray(position, float)
+    k = np.floor((p[:, 2] - z0) / L * n_slices).astype(np.int64) % n_slices
+    left = (p[:, 0] * lift_side) > 0
+    out = []
+    for side in (left, ~left):
+        y = np.full(n_slices, -np.inf)
+        np.maximum.at(y, k[side], p[side, 1])
+        y[np.isneginf(y)] = np.nan
+        out.append(y)
+    return out[0], out[1]
+
+
+class WindowMean:
+    """Averages of a scalar sampled in time over consecutive windows of ``window`` s; the result is the mean of
+    the complete window means (thesis: averaged every 0.5 s) and their standard deviation."""
+
+    def __init__(self, window: float, t_start: float):
+        self.window = float(window)
+        self.t_start = float(t_start)
+        self._acc = {}
+
+    def add(self, t, value):
+        if not np.isfinite(value):
+            return
+        k = int(math.floor((t - self.t_start) / self.window - 1e-9))
+        s = self._acc.setdefault(k, [0.0, 0])
+        s[0] += float(value)
+        s[1] += 1
+
+    def windows(self) -> np.ndarray:
+        return np.array([s / n for k, (s, n) in sorted(self._acc.items()) if n > 0])
+
+    def result(self) -> tuple[float, float]:
+        w = self.windows()
+        if w.size == 0:
+            return math.nan, math.nan
+        return float(w.mean()), float(w.std(ddof=1)) if w.size > 1 else 0.0
+
+
+class LevelMeter:
+    """h_L, h_R: slice maxima averaged over the slices, window-averaged in time, as y/R_C (thesis 2.2)."""
+
+    def __init__(self, g: ConveyorGeometry, n_slices: int, window: float, t_start: float):
+        self.g = g
+        self.n_slices = int(n_slices)
+        self.left = WindowMean(window, t_start)
+        self.right = WindowMean(window, t_start)
+
+    def sample(self, t, position):
+        yl, yr = slice_levels(position, self.g.z0, self.g.L, self.n_slices, self.g.lift_side)
+        if np.any(np.isfinite(yl)):
+            self.left.add(t, np.nanmean(yl) / self.g.R_C)
+        if np.any(np.isfinite(yr)):
+            self.right.add(t, np.nanmean(yr) / self.g.R_C)
+
+    def result(self):
+        hl, sl = self.left.result()
+        hr, sr = self.right.result()
+        return dict(h_L=hl, h_R=hr, h_L_std=sl, h_R_std=sr)
+
+
+def velocity_means(velocity):
+    """(v̄_z, v̄_r) (m/s): particle means of the axial component and of ||(v_x, v_y)|| (thesis 2.3)."""
+    v = np.asarray(velocity, float)
+    if len(v) == 0:
+        return math.nan, math.nan
+    return float(v[:, 2].mean()), float(np.hypot(v[:, 0], v[:, 1]).mean())
+
+
+# ============================================================================================ filling
+def lattice_fill(g: ConveyorGeometry, r_mean, polydispersity, rng, *, y_min=None, gap=0.02):
+    """Candidate (positions (n, 3), radii (n,)) on a simple cubic lattice of spacing s = 2 r_max (1 + gap) in the
+    annulus of the periodic box, at least r from casing and shaft and clear of the flight at t = 0 (exact flight
+    distance). The axial spacing is L / floor(L/s) so that the lattice is periodic without overlap."""
+    import dem.walls as W  # noqa: PLC0415
+
+    r_max = r_mean * (1 + polydispersity)
+    s = 2 * r_max * (1 + gap)
+    nz = int(math.floor(g.L / s))
+    z = g.z0 + (np.arange(nz) + 0.5) * (g.L / nz)
+    xy = np.arange(-g.R_C, g.R_C + s, s) + (rng.random(2)[:, None] - 0.5) * s
+    X, Y, Zz = np.meshgrid(xy[0], xy[1], z, indexing="ij")
+    P = np.stack([X.ravel(), Y.ravel(), Zz.ravel()], 1)
+    if y_min is not None:
+        P = P[P[:, 1] > y_min]
+    r = r_mean * (1.0 + polydispersity * (2.0 * rng.random(len(P)) - 1.0))
+    rho = np.hypot(P[:, 0], P[:, 1])
+    ok = (rho + r < g.R_C * (1 - 1e-6)) & (rho - r > g.R_S * (1 + 1e-6))
+    P, r = P[ok], r[ok]
+    ws, _ = build_walls(g)
+    arr = ws.compile()
+    from .walls import _min_distance  # noqa: PLC0415
+    d = _min_distance(arr, len(ws), 0.0, np.ascontiguousarray(P), np.zeros(len(ws), np.int64))
+    keep = d > r * (1 + 1e-3)
+    del W
+    return P[keep], r[keep]
+
+
+def _periodic_clear(P, r, x_old, r_max, L):
+    """Mask of candidates P (radii r) that overlap none of the particles at x_old (radii <= r_max), periodic in z."""
+    if len(x_old) == 0 or len(P) == 0:
+        return np.ones(len(P), bool)
+    from scipy.spatial import cKDTree  # noqa: PLC0415
+    lo = min(P[:, 2].min(), x_old[:, 2].min())
+    box = np.array([np.inf, np.inf, L])
+    # cKDTree with periodic z needs coordinates in [0, L) and finite box sizes in every periodic dimension
+    span = 10.0 * (np.abs(np.concatenate([P[:, :2], x_old[:, :2]])).max() + 1.0)
+    box[:2] = span
+    def wrap(a):
+        b = a.copy()
+        b[:, :2] += span / 2
+        b[:, 2] = np.mod(b[:, 2] - lo, L)
+        return b
+    tree = cKDTree(wrap(x_old), boxsize=box)
+    d, _ = tree.query(wrap(P), k=1, distance_upper_bound=2 * r_max * 1.01)
+    return d > (r + r_max) * (1 + 1e-6)
+
+
+# ============================================================================================ runs
+def _dt_for(scene, settings):
+    """Time step (s): ``settings.dt`` if given, else the scene's ``dem.dt`` (the engine's guard checks it)."""
+    return float(settings.dt if settings.dt is not None else scene.dem.dt)
+
+
+def _setup(scene, settings, g, walls_arrays, x, r, v=None, mu_pc=None, dt=None):
+    from dem.contact import ContactModel  # noqa: PLC0415
+    from dem.engine import DemSetup, Particles, Periodic  # noqa: PLC0415
+    rolling = scene.effects.dem.rolling_friction
+    return DemSetup(materials=build_materials(scene, mu_pc), dt=dt or _dt_for(scene, settings),
+                    dt_override=scene.dem.dt_override,
+                    particles=Particles(np.ascontiguousarray(x), np.ascontiguousarray(r), 0, velocity=v),
+                    contact=ContactModel(rolling=rolling), gravity=(0.0, -scene.gravity, 0.0), walls=walls_arrays,
+                    periodic=Periodic(g.z0, g.L), threads=settings.threads, seed=scene.seed,
+                    skin=scene.dem.skin * scene.particles.radius, max_overlap=scene.dem.max_overlap,
+                    progress=False)
+
+
+def settle(scene, settings: ConveyorSettings, *, shaft_radius=None, log=None):
+    """Fill the conveyor and settle it under gravity with the screw at rest (``settle_rounds`` rounds of
+    lattice top-up + ``settle_time``). Returns dict(position, velocity, radius, n, top_y, kinetic_energy, dt,
+    wall_s)."""
+    from dem.engine import Simulation  # noqa: PLC0415
+    settings.validate()
+    g = conveyor_geometry(scene, settings.n_pitches, shaft_radius=shaft_radius)
+    rng = np.random.default_rng(scene.seed)
+    pm = scene.particles
+    ws, _ = build_walls(g)
+    arr = ws.compile()
+    x = np.zeros((0, 3))
+    r = np.zeros(0)
+    v = np.zeros((0, 3))
+    w0 = time.perf_counter()
+    dt = _dt_for(scene, settings)
+    ke = math.nan
+    for k in range(settings.settle_rounds):
+        y_min = None if len(x) == 0 else float(np.percentile(x[:, 1], 99)) - 2 * pm.r_max
+        P, rr = lattice_fill(g, pm.radius, pm.polydispersity, rng, y_min=y_min, gap=settings.lattice_gap)
+        ok = _periodic_clear(P, rr, x, pm.r_max, g.L)
+        x = np.vstack([x, P[ok]])
+        r = np.concatenate([r, rr[ok]])
+        v = np.vstack([v, np.zeros((int(ok.sum()), 3))])
+        sim = Simulation(_setup(scene, settings, g, arr, x, r, v, dt=dt))
+        sim.run(settings.settle_time)
+        order = np.argsort(sim.ids)
+        x, r, v = sim.position[order].copy(), sim.radius[order].copy(), sim.velocity[order].copy()
+        ke = sim.kinetic_energy()
+        if log:
+            log(f"settle round {k + 1}/{settings.settle_rounds}: +{int(ok.sum())} particles, n = {len(x)}, "
+                f"top y = {x[:, 1].max():.4g} m, E_kin = {ke:.3g} J, wall {time.perf_counter() - w0:.0f} s")
+    return dict(position=x, velocity=v, radius=r, n=len(x), top_y=float(x[:, 1].max()), kinetic_energy=ke, dt=dt,
+                wall_s=time.perf_counter() - w0, R_S=g.R_S, n_pitches=g.n_pitches, seed=scene.seed)
+
+
+def run_point(scene, settings: ConveyorSettings, settled: dict, *, epsilon: float, omega_rpm: float | None = None,
+              mu_pc: float | None = None, log=None) -> dict:
+    """One sweep point: cut the settled bed at y = ε R_C, run the screw at ω, measure (see module doc)."""
+    import dem.walls as W  # noqa: PLC0415
+    from dem.engine import Callback, Simulation  # noqa: PLC0415
+    settings.validate()
+    fill_from_epsilon(epsilon)
+    g = conveyor_geometry(scene, int(settled["n_pitches"]), shaft_radius=float(settled["R_S"]),
+                          omega_rpm=omega_rpm)
+    x, r, v = (np.asarray(settled[k], float) for k in ("position", "radius", "velocity"))
+    keep = x[:, 1] <= epsilon * g.R_C
+    if keep.sum() == 0:
+        raise ConveyorError(f"epsilon = {epsilon!r}: no particle below y = ε R_C = {epsilon * g.R_C:.4g} m")
+    x, r, v = x[keep], r[keep], v[keep]
+    V_P = float(np.sum(4.0 / 3.0 * math.pi * r ** 3))
+    ws, screw = build_walls(g)
+    arr = ws.compile()
+    dt = float(settled.get("dt") or _dt_for(scene, settings))
+    sim = Simulation(_setup(scene, settings, g, arr, x, r, v, mu_pc=mu_pc, dt=dt))
+    for w in screw:
+        W.set_omega(arr, w, g.omega_z, 0.0)
+    w0 = time.perf_counter()
+    sim.run(settings.transient_time)
+    t_g = sim.t
+    L = g.L
+    planes = g.z0 + (np.arange(scene.device.n_sections) + 0.5) * (L / scene.device.n_sections)
+    tm = ThroughputMeter(planes, L)
+    n_slices = max(1, int(round(L / (settings.slice_length or 2 * scene.particles.radius))))
+    lm = LevelMeter(g, n_slices, settings.level_window, t_g)
+    vz_m = WindowMean(settings.level_window, t_g)
+    vr_m = WindowMean(settings.level_window, t_g)
+    ke_series = []
+
+    def sample(s):
+        tm.sample(s.t, s.ids, s.position[:, 2], s.radius)
+        lm.sample(s.t, s.position)
+        vz, vr = velocity_means(s.velocity)
+        # the first sample opens the gathering; velocity windows take the samples after it
+        if s.t > t_g + 0.5 * dt:
+            vz_m.add(s.t, vz)
+            vr_m.add(s.t, vr)
+        ke_series.append(s.kinetic_energy())
+        if not np.all(np.isfinite(s.position)):
+            raise ConveyorError(f"non-finite particle position at t = {s.t} s")
+
+    every = max(1, int(round(settings.snapshot_interval / dt)))
+    sample(sim)
+    sim.run(t_g + settings.gather_time, callbacks=[Callback(every, sample)])
+    wall = time.perf_counter() - w0
+    Vdot = tm.mean()
+    vzs, vrs = screw_velocities(g.omega, g.pitch, g.R_S, g.R_C)
+    eta, eta_phi = efficiency(Vdot, epsilon, g.omega, g.pitch, g.R_S, g.R_C, settings.packing_fraction)
+    vz, vz_sd = vz_m.result()
+    vr, vr_sd = vr_m.result()
+    lv = lm.result()
+    res = dict(epsilon=float(epsilon), fill=fill_from_epsilon(epsilon), omega_rpm=g.omega * 60 / (2 * math.pi),
+               omega=g.omega, R_S=g.R_S, R_C=g.R_C, R_B=g.R_B, rho_S=g.rho_S, pitch=g.pitch, L=L,
+               mu_pc=float(mu_pc if mu_pc is not None else scene.contacts.particle_wall.friction),
+               mu_pp=float(scene.contacts.particle_particle.friction), n_particles=int(len(x)), particle_volume=V_P,
+               throughput=Vdot, throughput_per_omega=Vdot / g.omega, throughput_planes=tm.per_plane().tolist(),
+               throughput_flux=float(np.dot(tm.flux, tm.dts) / np.sum(tm.dts)), plane_z=planes.tolist(),
+               throughput_std=float(np.std(np.asarray(tm.rates).mean(1))), S=float(occupied_area(epsilon, g.R_S,
+                                                                                                  g.R_C)),
+               v_z_screw=vzs, v_r_screw=vrs, v_z=vz, v_r=vr, v_z_std=vz_sd, v_r_std=vr_sd,
+               v_z_norm=vz / vzs, v_r_norm=vr / vrs, eta=eta, eta_packing=eta_phi,
+               eta_fill=Vdot / (V_P / L * vzs), packing_fraction=settings.packing_fraction, n_slices=n_slices,
+               **lv, h_ratio=lv["h_R"] / lv["h_L"] if lv["h_L"] else math.nan,
+               kinetic_energy_mean=float(np.mean(ke_series)), dt=dt, transient_time=settings.transient_time,
+               gather_time=settings.gather_time, snapshot_interval=settings.snapshot_interval,
+               level_window=settings.level_window, n_pitches=g.n_pitches, wall_s=wall, threads=settings.threads,
+               settings=asdict(settings))
+    bad = [k for k, val in res.items() if isinstance(val, float) and not math.isfinite(val)
+           and k not in ("h_ratio",)]
+    if bad:
+        raise ConveyorError(f"non-finite measurements {bad} (ε = {epsilon}, ω = {res['omega_rpm']} rpm): too few "
+                            "samples or an empty bed")
+    if log:
+        log(f"ε = {epsilon:+.2f} ω = {res['omega_rpm']:.1f} rpm: V̇ = {Vdot * 1e6:.3f} cm^3/s, η = {eta:.3f}, "
+            f"h_L = {lv['h_L']:.3f}, h_R = {lv['h_R']:.3f}, wall {wall:.0f} s")
+    return res
+
+
+# ============================================================================================ files and CLI
+def _atomic_write(path: Path, write):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_json(path, data: dict):
+    def w(tmp):
+        with open(tmp, "w") as f:
+            json.dump(data, f, indent=1, sort_keys=True, allow_nan=False)
+    return _atomic_write(Path(path), w)
+
+
+def write_settled(path, settled: dict):
+    return _atomic_write(Path(path), lambda tmp: np.savez(open(tmp, "wb"), **settled))
+
+
+def read_settled(path) -> dict:
+    with np.load(path) as f:
+        return {k: (f[k] if f[k].ndim else f[k].item()) for k in f.files}
+
+
+def settings_from_args(a) -> ConveyorSettings:
+    kw = {}
+    for name in ("n_pitches", "settle_time", "settle_rounds", "transient_time", "gather_time", "snapshot_interval",
+                 "level_window", "threads", "dt"):
+        val = getattr(a, name, None)
+        if val is not None:
+            kw[name] = val
+    return replace(ConveyorSettings(), **kw).validate()
+
+
+def main(argv=None) -> int:
+    """``python -m dem.scenes.conveyor SCENE --fill F --omega-rpm W --out DIR``: one sweep point, written
+    atomically to DIR/point.json; ``--settle-only`` writes the settled bed DIR/settled.npz (reused by points given
+    ``--settled``)."""
+    from pipeline.scene import load_scene  # noqa: PLC0415
+    ap = argparse.ArgumentParser(prog="python -m dem.scenes.conveyor", description=main.__doc__)
+    ap.add_argument("scene")
+    ap.add_argument("--out", required=True, help="output folder")
+    grp = ap.add_mutually_exclusive_group()
+    grp.add_argument("--fill", type=float, help="fill fraction f in (0, 1]; ε = 2f − 1")
+    grp.add_argument("--epsilon", type=float, help="fill level ε = y/R_C (eq. 2.1); default device.fill_level")
+    ap.add_argument("--omega-rpm", type=float, help="screw speed (rpm); default device.screw.omega_rpm")
+    ap.add_argument("--shaft-radius", type=float, help="R_S (m); default device.screw.shaft_radius")
+    ap.add_argument("--mu-pc", type=float, help="particle-conveyor sliding friction; default contacts")
+    ap.add_argument("--settled", help="settled bed .npz to start from (made and kept here if missing)")
+    ap.add_argument("--settle-only", action="store_true")
+    for name, typ in (("n-pitches", int), ("settle-time", float), ("settle-rounds", int), ("transient-time", float),
+                      ("gather-time", float), ("snapshot-interval", float), ("level-window", float),
+                      ("threads", int), ("dt", float)):
+        ap.add_argument(f"--{name}", type=typ)
+    a = ap.parse_args(argv)
+
+    def log(msg):
+        print(msg, file=sys.stderr, flush=True)
+    try:
+        scene = load_scene(a.scene)
+        st = settings_from_args(a)
+        out = Path(a.out)
+        settled = None
+        spath = Path(a.settled) if a.settled else out / "settled.npz"
+        if spath.exists():
+            settled = read_settled(spath)
+            want_rs = a.shaft_radius if a.shaft_radius is not None else scene.device.screw.shaft_radius
+            if abs(float(settled["R_S"]) - want_rs) > 1e-12 or int(settled["n_pitches"]) != st.n_pitches:
+                raise ConveyorError(f"--settled {spath}: bed made for R_S = {settled['R_S']}, n_pitches = "
+                                    f"{settled['n_pitches']}; asked R_S = {want_rs}, n_pitches = {st.n_pitches}")
+        if settled is None:
+            settled = settle(scene, st, shaft_radius=a.shaft_radius, log=log)
+            write_settled(spath, settled)
+        if a.settle_only:
+            return 0
+        eps = (epsilon_from_fill(a.fill) if a.fill is not None else
+               float(a.epsilon if a.epsilon is not None else scene.device.fill_level))
+        res = run_point(scene, st, settled, epsilon=eps, omega_rpm=a.omega_rpm, mu_pc=a.mu_pc, log=log)
+        res["scene"] = str(a.scene)
+        write_json(out / "point.json", res)
+    except ValueError as exc:   # ConveyorError, SceneError, DemInputError
+        log(f"error: {exc}")
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
