@@ -32,7 +32,7 @@ def write_checkpoint(sim, path) -> None:
     for k, a in zip(("wc_start", "wc_w", "wc_key", "wc_hist"), sim.WC):
         data[k] = a
     meta = {k: getattr(sim, k) for k in _SCALARS}
-    meta.update(format=FORMAT, ins_done=sim._ins_done, rng=sim.rng.bit_generator.state, stats=sim.stats.tolist(),
+    meta.update(format=FORMAT, ins_done=sim._ins_done, ins_owed=sim._ins_owed, ins_last=sim._ins_last, rng=sim.rng.bit_generator.state, stats=sim.stats.tolist(),
                 threads=sim.nch, n=sim.n)
     data["meta"] = np.array(json.dumps(meta, default=float))
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
@@ -62,6 +62,8 @@ def read_checkpoint(cls, setup, path):
         setattr(sim, k, meta[k])
     sim.step = int(sim.step)
     sim._ins_done = list(meta["ins_done"])
+    sim._ins_owed = list(meta["ins_owed"])
+    sim._ins_last = list(meta["ins_last"])
     sim.rng.bit_generator.state = meta["rng"]
     sim.stats[:] = meta["stats"]
     sim._alloc_buffers()

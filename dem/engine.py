@@ -188,6 +188,8 @@ class Simulation:
         self.n_rebuilds = 0
         self.stats = np.zeros(2, np.int64)
         self._ins_done = [0] * len(setup.insertion)
+        self._ins_owed = [0.0] * len(setup.insertion)
+        self._ins_last = [0.0] * len(setup.insertion)
         self._next_id = 0
         self.rebuild_time = 0.0
         self._checkpoint_next = setup.checkpoint_every
@@ -372,10 +374,13 @@ class Simulation:
     def _exchange(self):
         from .insertion import place_spheres  # noqa: PLC0415
         for k, ins in enumerate(self.setup.insertion):
-            if self.t < ins.t_start:
-                continue
-            target = int(math.floor(ins.rate * (min(self.t, ins.t_end) - ins.t_start)))
-            want = target - self._ins_done[k]
+            # owed particles accumulate at the current rate (a callback may change ins.rate during the run)
+            a = max(self._ins_last[k], ins.t_start)
+            b = min(self.t, ins.t_end)
+            if b > a:
+                self._ins_owed[k] += ins.rate * (b - a)
+            self._ins_last[k] = self.t
+            want = int(math.floor(self._ins_owed[k] + 1e-9))
             if want <= 0:
                 continue
             lo = np.asarray(ins.lo, float)
@@ -386,6 +391,7 @@ class Simulation:
             if ok.any():
                 self.add_particles(pos[ok], rr[ok], ins.material, ins.velocity)
             self._ins_done[k] += int(ok.sum())
+            self._ins_owed[k] -= int(ok.sum())
         for rem in self.setup.removal:
             lo = np.asarray(rem.lo, float)
             hi = np.asarray(rem.hi, float)

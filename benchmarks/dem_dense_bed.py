@@ -1,0 +1,129 @@
+"""Dense-bed benchmark of the DEM engine (issue 3), side by side with LIGGGHTS where ``liggghts`` is on PATH.
+
+The bed is the engine-neutral definition of ``dem.liggghts.dense_bed`` (n polydisperse spheres r = 0.9 mm ± 10 %,
+Table 3.2 materials, Hertz + tangential history + CDT rolling, a box of six plane walls, dt = 1e-6 s, gravity).
+Protocol for each n: settle ``--settle`` steps from the lattice (1 thread), then time ``--steps`` steps for
+threads = 1 and 2 with CDT rolling and with rolling off, from the same settled state. Prints µs per particle-step
+(wall time of the stepping loop / (steps · particles)), the neighbour-rebuild share, the 1 -> 2 thread speed-up,
+and the LIGGGHTS µs per particle-step for the same bed and protocol (np = 1) and the time ratio.
+
+    .venv/bin/python benchmarks/dem_dense_bed.py [--n 20000 80000] [--settle 3000] [--steps 500] [--no-liggghts]
+
+No timed asserts; numbers go to docs/performance.md (## DEM engine). The machine load is printed (os.getloadavg).
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from dem import ContactModel, DemSetup, Material, MaterialTable, Particles, Simulation  # noqa: E402
+from dem.liggghts.dense_bed import dense_bed  # noqa: E402
+from dem.plane_standin import Planes  # noqa: E402
+
+
+def _setup(bed, rolling, threads, particles):
+    m = bed.materials
+    mt = MaterialTable()
+    mt.add(Material("particle", m["youngs_particle"], m["poisson"], m["density"]))
+    mt.add(Material("steel", m["youngs_wall"], m["poisson"], 7800.0))
+    mt.set_pair(0, 0, restitution=m["e_pp"], mu_slide=m["mu_pp"], mu_roll=m["mu_r_pp"])
+    mt.set_pair(0, 1, restitution=m["e_pw"], mu_slide=m["mu_pw"], mu_roll=m["mu_r_pw"])
+    walls = Planes()
+    for d in range(3):
+        n = np.zeros(3)
+        n[d] = 1.0
+        walls.add_plane(np.asarray(bed.box_lo), n, material=1)
+        walls.add_plane(np.asarray(bed.box_hi), -n, material=1)
+    return DemSetup(materials=mt, dt=bed.dt, particles=particles, contact=ContactModel(rolling=rolling),
+                    gravity=bed.gravity, walls=walls, skin=bed.skin, threads=threads, v_max=1.0, progress=False)
+
+
+def _time(sim, steps):
+    sim.run(sim.t + 20 * sim.setup.dt)          # compile / warm
+    r0, w0 = sim.stats[0], time.perf_counter()
+    sim.run(sim.t + steps * sim.setup.dt)
+    wall = time.perf_counter() - w0
+    nreb = int(sim.stats[0] - r0)
+    # cost of one rebuild (same code path as inside the loop), measured separately
+    t0 = time.perf_counter()
+    for _ in range(3):
+        sim._rebuild(sim.ids)
+    per_rebuild = (time.perf_counter() - t0) / 3
+    return wall, nreb, per_rebuild
+
+
+def engine_rows(bed, settle_steps, steps, threads_list=(1, 2)):
+    parts = Particles(bed.position, bed.radius, 0)
+    sim = Simulation(_setup(bed, "cdt", 1, parts))
+    w0 = time.perf_counter()
+    sim.run(settle_steps * bed.dt)
+    settle_wall = time.perf_counter() - w0
+    state = Particles(sim.position.copy(), sim.radius.copy(), 0, sim.velocity.copy(), sim.omega.copy(),
+                      sim.ids.copy())
+    contacts = sim.NB[1].size
+    rows = []
+    for rolling in ("cdt", "none"):
+        for th in threads_list:
+            numba.set_num_threads(th)
+            s = Simulation(_setup(bed, rolling, th, copy.deepcopy(state)))
+            wall, nreb, per = _time(s, steps)
+            rows.append(dict(n=bed.n, rolling=rolling, threads=th, us=1e6 * wall / (steps * bed.n),
+                             rebuilds=nreb, rebuild_share=min(1.0, nreb * per / wall), steps=steps))
+    return rows, settle_wall, contacts
+
+
+def liggghts_row(bed_n, settle_steps, steps, workdir):
+    from dem.liggghts.dense_bed import run_dense_bed  # noqa: PLC0415
+    return run_dense_bed(bed_n, directory=workdir, np=1, n_settle=settle_steps, n_time=steps)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, nargs="+", default=[20000, 80000])
+    ap.add_argument("--settle", type=int, default=3000)
+    ap.add_argument("--steps", type=int, default=500)
+    ap.add_argument("--no-liggghts", action="store_true")
+    a = ap.parse_args(argv)
+    lig = shutil.which("liggghts") and not a.no_liggghts
+    print(f"cores: {os.cpu_count()}, load average at start: {os.getloadavg()}")
+    table = []
+    for n in a.n:
+        bed = dense_bed(n, n_settle=a.settle, n_time=a.steps)
+        rows, settle_wall, contacts = engine_rows(bed, a.settle, a.steps)
+        print(f"n = {n}: settled {a.settle} steps in {settle_wall:.1f} s; {contacts} list pairs; "
+              f"load {os.getloadavg()[0]:.2f}")
+        ref = None
+        if lig:
+            with tempfile.TemporaryDirectory(prefix="demcore_bed_") as d:
+                ref = liggghts_row(n, a.settle, a.steps, d)
+            print(f"  LIGGGHTS np=1: {ref['us_per_particle_step']:.3f} us/particle-step (timed {ref['time_steps']} "
+                  f"steps; settle {ref['settle_us_per_particle_step']:.3f})")
+        base = {r["rolling"]: r["us"] for r in rows if r["threads"] == 1}
+        for r in rows:
+            r["speedup"] = base[r["rolling"]] / r["us"]
+            r["liggghts_us"] = ref["us_per_particle_step"] if (ref and r["rolling"] == "cdt") else float("nan")
+            r["ratio"] = r["us"] / r["liggghts_us"] if ref and r["rolling"] == "cdt" else float("nan")
+            table.append(r)
+    print()
+    print("| n | rolling | threads | µs/particle-step | speed-up 1->T | rebuild share | rebuilds | LIGGGHTS np=1 µs "
+          "| ours/LIGGGHTS |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in table:
+        print(f"| {r['n']} | {r['rolling']} | {r['threads']} | {r['us']:.3f} | {r['speedup']:.2f} | "
+              f"{100 * r['rebuild_share']:.1f} % | {r['rebuilds']} | {r['liggghts_us']:.3f} | {r['ratio']:.2f} |")
+    print(f"load average at end: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
