@@ -30,7 +30,7 @@ __all__ = ["helicoid_contacts", "helicoid_distance", "helicoid_turn_min"]
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _fprime(RS, RB, th, lam, zr, rho, phi, z, psi, second):
     d = psi - phi
     cd = math.cos(d)
@@ -64,7 +64,7 @@ def _fprime(RS, RB, th, lam, zr, rho, phi, z, psi, second):
     return g, h
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _fgh(RS, RB, th, lam, zr, rho, phi, z, psi):
     """(f, f', f'') at ψ."""
     d = psi - phi
@@ -91,7 +91,7 @@ def _fgh(RS, RB, th, lam, zr, rho, phi, z, psi):
     return f, 2.0 * rho * s * sd - 2.0 * lam * e, h + 2.0 * rho * s * cd
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _f(RS, RB, th, lam, zr, rho, phi, z, psi):
     d = psi - phi
     cd = math.cos(d)
@@ -163,7 +163,7 @@ def _bracketed_min(RS, RB, th, lam, zr, rho, phi, z, lo, hi, x0):
     return x, _f(RS, RB, th, lam, zr, rho, phi, z, x)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _inside_depth(RS, RB, th, lam, ps, pe, zr, rho, phi, z, x, y):
     """If (ρ, φ, z) lies inside the blade: (depth > 0, local normal of the nearest face); else depth −1."""
     if rho < RS or rho > RB:
@@ -207,7 +207,7 @@ def _inside_depth(RS, RB, th, lam, ps, pe, zr, rho, phi, z, x, y):
     return best, nx, ny, nz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _candidates(lam, ps, pe, zr, phi, z):
     """Centres of the (up to 3) search windows: the bracketing turns, and the flight end if beyond it."""
     psic = (z - zr) / lam
@@ -225,13 +225,13 @@ def _candidates(lam, ps, pe, zr, phi, z):
     return n, c0, c1, c2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _window_bound(th, lam, zr, z, c):
     """Lower bound of the distance to the blade part in the window |ψ − c| <= π/2: axial gap to its z-range."""
     return max(abs(z - zr - lam * c) - abs(lam) * 0.5 * math.pi - th, 0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c, cutoff):
     lo = max(c - 0.5 * math.pi, ps)
     hi = min(c + 0.5 * math.pi, pe)
