@@ -231,10 +231,14 @@ def _write_outputs(st, probe, res, metrics, outdir, scene_text, comm):
     extra = {"nip_angle": res["nip_angle"], "neutral_angle": res["neutral_angle"],
              "force_upper": res["force_upper"], "force_lower": res["force_lower"],
              "torque_upper": res["torque_upper"], "torque_lower": res["torque_lower"],
-             "mass_in": res["mass_in"], "mass_out": res["mass_out"]}
+             "mass_in": res["mass_in"], "mass_out": res["mass_out"], "velocity_z_mid": res["velocity_z_mid"],
+             "density_mid": res["density_mid"], "inlet_velocity_z": res["inlet_velocity_z"],
+             "inlet_y": np.tile(probe.y_inlet, (len(res["times"]), 1))}
     units = {"nip_angle": "rad", "neutral_angle": "rad", "force_upper": "N", "force_lower": "N",
              "torque_upper": "N m", "torque_lower": "N m", "mass_in": "m^3/s (relative density x volume rate)",
-             "mass_out": "m^3/s (relative density x volume rate)"}
+             "mass_out": "m^3/s (relative density x volume rate)",
+             "velocity_z_mid": "m/s (t, roll angle, x) on y = 0", "density_mid": "- (t, roll angle, x) on y = 0",
+             "inlet_velocity_z": "m/s (t, y, x) on the inlet plane", "inlet_y": "m (inlet sample y, repeated per t)"}
     data = NipData(x=probe.x, roll_angle=probe.roll_angle, times=res["times"], pressure_upper=res["pressure_upper"],
                    pressure_lower=res["pressure_lower"], density_gap=res["density_gap"], x_A=probe.x_A,
                    x_B=probe.x_B, pressure_A=res["pressure_A"], pressure_B=res["pressure_B"],

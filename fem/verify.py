@@ -36,7 +36,7 @@ def _base(quick: bool, **flow_kw):
     if quick:
         geo = NipGeometry(z_in=0.19)
         mesh = NipMeshParams(n_z=6, n_y=2, n_x=3)
-        dt = 1.25 / 12
+        dt = 1.25 / 24          # T_S/12 is beyond the staggered step's stability limit (rolls lose symmetry)
     else:
         geo = NipGeometry(z_in=0.18)
         mesh = NipMeshParams(n_z=12, n_y=3, n_x=6)
@@ -51,7 +51,7 @@ def _uniform_run(quick: bool):
     if key not in _CACHE:
         from fem.stage import _default_speed, run_settings, uniform_inlet
         st = _base(quick, mu_seal=0.0)
-        st = replace(st, t_end=6.0 if quick else 8.0, record_from=0.0)
+        st = replace(st, t_end=4.0 if quick else 8.0, record_from=0.0)
         U = _default_speed(st)
         m = run_settings(st, uniform_inlet(U))
         _CACHE[key] = (st, U, m)

@@ -65,6 +65,16 @@ class NipProbe:
         zg = geo.z_gap - 1e-4 * geo.gap
         gp = np.column_stack([np.concatenate([self.x, [self.x_A, self.x_B]]), np.zeros(nx + 2), np.full(nx + 2, zg)])
         self.gap_sampler = PointSampler(flow.mesh, gp, "gap sample")
+        # mid-plane y = 0 over (θ, x) (axial velocity, density) and the inlet plane over (y, x) (for the figures)
+        X, T = np.meshgrid(self.x, th, indexing="xy")
+        Zm = np.clip(geo.z_gap - R * np.sin(T), geo.z_in + 1e-4 * geo.gap, geo.z_gap - 1e-4 * geo.gap)
+        self.mid_sampler = PointSampler(flow.mesh, np.column_stack([X.ravel(), 0 * X.ravel(), Zm.ravel()]), "mid")
+        h_in = float(geo.half_height(geo.z_in)) * (1 - 1e-6)
+        self.y_inlet = np.linspace(-h_in, h_in, 13)
+        Xi, Yi = np.meshgrid(self.x, self.y_inlet, indexing="xy")
+        zi = geo.z_in + 1e-6 * geo.gap
+        self.inlet_sampler = PointSampler(flow.mesh, np.column_stack([Xi.ravel(), Yi.ravel(), np.full(Xi.size, zi)]),
+                                          "inlet")
         # lumped L2 projection of −σ_nn of each roll onto P1
         Q = flow.Q
         w = ufl.TestFunction(Q)
@@ -125,6 +135,10 @@ class NipProbe:
             F = [fl.comm.allreduce(dolfinx.fem.assemble_scalar(f)) for f in self._ft_forms[name]]
             out[f"force_{name}"] = np.array(F[:3])
             out[f"torque_{name}"] = float(F[3])
+        um = self.mid_sampler(fl.u).reshape(na, nx, 3)
+        out["velocity_z_mid"] = um[..., 2]
+        out["density_mid"] = self.mid_sampler(fl.rho).reshape(na, nx)
+        out["inlet_velocity_z"] = self.inlet_sampler(fl.u).reshape(len(self.y_inlet), nx, 3)[..., 2]
         rho = self.gap_sampler(fl.rho)
         out["density_gap"] = rho[:nx]
         pm = 0.5 * (out["pressure_upper_AB"] + out["pressure_lower_AB"])

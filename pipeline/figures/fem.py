@@ -1,0 +1,150 @@
+"""FEM figures (thesis figs. 3.13–3.15): pure matplotlib functions (arrays in, PNG out) and thin
+``figN(scene, root, out)`` wrappers that read ``results/<scene>/fem/nip.h5``.
+
+No pyplot (Agg canvas).  Lengths in cm, velocities in cm/s, pressures in MPa as in the thesis; arrays are SI.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+__all__ = ["plot_inlet_vz_phases", "plot_outlet_two_times", "plot_ribbon_maps", "fig3_13", "fig3_14", "fig3_15"]
+
+CM, MPA = 100.0, 1e-6
+
+
+def _save(fig: Figure, out) -> Path:
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    FigureCanvasAgg(fig)
+    fig.savefig(out, dpi=130, format="png")
+    return out
+
+
+def _nearest(times, t):
+    return int(np.argmin(np.abs(np.asarray(times) - t)))
+
+
+def plot_inlet_vz_phases(out, *, x, y, times, inlet_vz, period, caption=""):
+    """Fig. 3.13: FEM inlet v_z over (x, y) at t* = 0, T_S/3, 2T_S/3 of the last recorded period."""
+    times = np.asarray(times)
+    t_last = times[-1] - period
+    fig = Figure(figsize=(13, 4.2))
+    axs = fig.subplots(1, 3)
+    sel = [_nearest(times, t_last + f * period) for f in (0.0, 1 / 3, 2 / 3)]
+    v = np.asarray(inlet_vz)[sel] * CM
+    lo, hi = float(v.min()), float(v.max() if v.max() > v.min() else v.min() + 1e-6)
+    X, Y = np.meshgrid(np.asarray(x) * CM, np.asarray(y) * CM)
+    for ax, k, lab in zip(axs, sel, ("a) t* = 0", "b) t* = T_S/3", "c) t* = 2T_S/3")):
+        m = ax.pcolormesh(X, Y, np.asarray(inlet_vz)[k] * CM, shading="gouraud", cmap="jet", vmin=lo, vmax=hi)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [cm]")
+        ax.set_ylabel("y [cm]")
+        ax.set_title(f"{lab} (t = {times[k]:.3f} s)", fontsize=9)
+    fig.colorbar(m, ax=list(axs), label="$v_z$ [cm/s]", shrink=0.85)
+    if caption:
+        fig.suptitle(caption, fontsize=9)
+    return _save(fig, out)
+
+
+def plot_outlet_two_times(out, *, x, roll_angle, times, t_pick, velocity_z_mid, pressure_upper, pressure_lower,
+                          density_mid, caption=""):
+    """Fig. 3.14: axial velocity (y = 0), contact pressure (mean of both rolls) and relative density (y = 0) over
+    (x, roll angle) near the outlet at two times (columns)."""
+    times = np.asarray(times)
+    sel = [_nearest(times, t) for t in t_pick]
+    fig = Figure(figsize=(10, 10))
+    axs = fig.subplots(3, 2, squeeze=False)
+    X, A = np.meshgrid(np.asarray(x) * CM, np.degrees(roll_angle))
+    p = 0.5 * (np.asarray(pressure_upper) + np.asarray(pressure_lower)) * MPA
+    rows = ((np.asarray(velocity_z_mid) * CM, "$v_z$ [cm/s]", "viridis"), (p, "contact pressure [MPa]", "jet"),
+            (np.asarray(density_mid), "relative density [-]", "jet"))
+    for r, (data, lab, cmap) in enumerate(rows):
+        lo, hi = float(np.min(data[sel])), float(np.max(data[sel]))
+        hi = hi if hi > lo else lo + 1e-9
+        for c, k in enumerate(sel):
+            ax = axs[r, c]
+            m = ax.pcolormesh(X, A, data[k], shading="gouraud", cmap=cmap, vmin=lo, vmax=hi)
+            ax.set_xlabel("x [cm]")
+            ax.set_ylabel("roll angle [deg]")
+            if r == 0:
+                ax.set_title(f"t = {times[k]:.2f} s", fontsize=10)
+        fig.colorbar(m, ax=list(axs[r]), label=lab, shrink=0.85)
+    if caption:
+        fig.suptitle(caption, fontsize=9)
+    return _save(fig, out)
+
+
+def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, caption=""):
+    """Fig. 3.15: ribbon maps of a) relative density and b) contact pressure at the minimum gap over width and time,
+    with the A and B lines, and their traces."""
+    fig = Figure(figsize=(12, 8))
+    axs = fig.subplots(2, 2, gridspec_kw={"width_ratios": [2.2, 1]})
+    X, T = np.meshgrid(np.asarray(x) * CM, np.asarray(times))
+    for r, (data, lab, sc) in enumerate(((density_gap, "relative density [-]", 1.0),
+                                         (pressure_gap, "contact pressure [MPa]", MPA))):
+        d = np.asarray(data) * sc
+        m = axs[r, 0].pcolormesh(X, T, d, shading="gouraud", cmap="jet")
+        for xx, name in ((x_A, "A"), (x_B, "B")):
+            axs[r, 0].axvline(xx * CM, color="w", lw=1.2, ls="--")
+            axs[r, 0].text(xx * CM, T.max(), name, color="k", ha="center", va="bottom")
+            axs[r, 1].plot(times, [np.interp(xx, x, row) for row in d], label=name)
+        axs[r, 0].set_xlabel("x [cm]")
+        axs[r, 0].set_ylabel("t [s]")
+        fig.colorbar(m, ax=axs[r, 0], label=lab)
+        axs[r, 1].set_xlabel("t [s]")
+        axs[r, 1].set_ylabel(lab)
+        axs[r, 1].legend()
+        axs[r, 0].set_title(("a) ", "b) ")[r] + lab, fontsize=9)
+    if caption:
+        fig.suptitle(caption, fontsize=9)
+    return _save(fig, out)
+
+
+# ------------------------------------------------------------------ registry wrappers
+def _read(root):
+    from pipeline.contracts.nip import read_nip
+    return read_nip(Path(root) / "fem" / "nip.h5")
+
+
+def _caption(scene):
+    from pipeline.figures import caption
+    return caption(scene)
+
+
+def _period(scene, d):
+    try:
+        return float(scene.device.screw.period)
+    except AttributeError:
+        return float(d.times[-1] - d.times[0]) or 1.0
+
+
+def fig3_13(scene, root, out):
+    d = _read(root)
+    if "inlet_velocity_z" not in d.extra:
+        raise LookupError("nip.h5 has no extra/inlet_velocity_z (older FEM output)")
+    return plot_inlet_vz_phases(out, x=d.x, y=np.asarray(d.extra["inlet_y"])[0], times=d.times,
+                                inlet_vz=d.extra["inlet_velocity_z"], period=_period(scene, d),
+                                caption=_caption(scene))
+
+
+def fig3_14(scene, root, out):
+    d = _read(root)
+    if "velocity_z_mid" not in d.extra:
+        raise LookupError("nip.h5 has no extra/velocity_z_mid (older FEM output)")
+    t = np.asarray(d.times)
+    picks = (t[0] + 0.6 * (t[-1] - t[0]), t[-1])
+    return plot_outlet_two_times(out, x=d.x, roll_angle=d.roll_angle, times=t, t_pick=picks,
+                                 velocity_z_mid=d.extra["velocity_z_mid"], pressure_upper=d.pressure_upper,
+                                 pressure_lower=d.pressure_lower, density_mid=d.extra["density_mid"],
+                                 caption=_caption(scene))
+
+
+def fig3_15(scene, root, out):
+    d = _read(root)
+    p_gap = 0.5 * (np.max(d.pressure_upper, axis=1) + np.max(d.pressure_lower, axis=1))   # peak over the angle
+    return plot_ribbon_maps(out, x=d.x, times=d.times, density_gap=d.density_gap, pressure_gap=p_gap, x_A=d.x_A,
+                            x_B=d.x_B, caption=_caption(scene))

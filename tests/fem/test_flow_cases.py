@@ -1,0 +1,60 @@
+"""FEM flow: verification cases (quick variants of fem.verify) and input errors."""
+import h5py  # noqa: F401  -- before dolfinx
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+from fem import verify  # noqa: E402
+from fem.flow import FlowSettings, FlowSettingsError, InletOverfeedError  # noqa: E402
+
+
+def _check(case):
+    assert set(case) == {"name", "quantity", "unit", "expected", "measured", "rel_error", "tolerance", "passed",
+                         "parameters"}
+    assert case["passed"], case
+
+
+def test_die_column_follows_direct_integration():
+    _check(verify.case_die_compaction_density_curve(quick=True))
+
+
+def test_die_column_reduced_integration_is_wrong():
+    # the reason the flow uses quadrature degree 4 on Q2 hexahedra: 2x2x2 Gauss points allow hourglass modes
+    assert not verify.case_die_compaction_density_curve(quick=True, qdeg=2)["passed"]
+
+
+def test_bad_settings_name_the_parameter():
+    with pytest.raises(FlowSettingsError, match="rho_floor"):
+        FlowSettings(rho_floor=0.4)
+    with pytest.raises(FlowSettingsError, match="mu_roll"):
+        FlowSettings(mu_roll=-1)
+    with pytest.raises(FlowSettingsError, match="outlet"):
+        FlowSettings(outlet="open")
+
+
+def test_overfeed_is_reported_before_solving():
+    from fem.flow import NipFlow, table_from_material
+    from fem.stage import uniform_inlet
+    from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh
+    geo = NipGeometry(z_in=0.19)
+    mesh, ft = build_nip_mesh(geo, NipMeshParams(n_z=6, n_y=2, n_x=3))
+    # ribbon density 1.2 needed at the roll speed: impossible
+    a_in = float(geo.area(geo.z_in))
+    U = 1.2 * geo.gap * geo.w_roll * 0.63 * geo.radius / (0.3 * a_in)
+    fl = NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24), table_from_material(), uniform_inlet(U))
+    with pytest.raises(InletOverfeedError, match=r"ribbon density of 1\.[0-9]+ .*ceiling 0.99"):
+        fl.check_feed([0.0])
+    assert not fl.started
+
+
+@pytest.mark.slow
+def test_steady_uniform_cases():
+    for c in (verify.case_mass_balance_steady(True), verify.case_uniform_inlet_width_symmetry(True)):
+        _check(c)
+
+
+@pytest.mark.slow
+def test_periodic_inlet_period_in_nip():
+    for c in verify.case_inlet_period_in_nip(True):
+        _check(c)
