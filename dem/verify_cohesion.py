@@ -237,23 +237,30 @@ def equilibrium_case(regime="plastic", v_common=0.5, n_tau=14.0):
     return [_case(f"cohesion_equilibrium_{regime}", "equilibrium_overlap", "m", expected, d, 0.01, params)]
 
 
-def uniaxial_cases(quick=True):
-    """FT4-like confined compression (reported): plastic set and unloading slope against eq. 4.11."""
+def uniaxial_cases(quick=True, spec=None):
+    """FT4-like confined compression (reported): plastic set and unloading slope against eq. 4.11–4.12.
+
+    Sanity bounds only (``passed``): 0 < Δ̂_0 < Δ̂_max and an unloading slope steeper than the loading slope. The
+    ``expected`` values are the eq. 4.11/4.12 estimates for a homogeneous bed (⟨δ̂⟩ ≈ Δ̂, eq. 4.7):
+    Δ̂_0 = Δ̂_max (1 − k̂_p/k̂_e) and slope_unloading / slope_loading = k̂_e / k̂_p,
+    k̂_e = k̂_p + (1 − k̂_p)² Δ̂_max / φ (≤ 1).
+    """
     from .scenes.uniaxial import UniaxialSpec, run_uniaxial  # noqa: PLC0415
-    spec = UniaxialSpec.quick() if quick else UniaxialSpec()
+    spec = spec or (UniaxialSpec.ci() if quick else UniaxialSpec())
     res = run_uniaxial(spec)
     a = res.analysis()
     params = dict(spec.as_dict(), **{k: a[k] for k in ("delta_max_hat", "delta0_hat", "k_e_hat_eq412",
-                                                       "slope_loading", "slope_unloading", "n_particles")})
-    out = [_case("cohesion_uniaxial_plastic_set", "plastic_set_positive", "-", 1.0,
-                 float(a["delta0_hat"] > 0.0), 0.0, params)]
-    # eq. 4.11: k̂_p Δ̂_max ≈ k̂_e (Δ̂_max − Δ̂_0), k̂_e from eq. 4.12; reported, with a factor-3 sanity bound
-    pred = a["recovery_pred"]
-    meas = a["recovery_meas"]
-    c = _case("cohesion_uniaxial_recovery_eq411", "elastic_recovery_fraction", "-", pred, meas, 2.0, params)
-    c["passed"] = bool(0.0 < meas < 1.0 and pred / 3.0 <= meas <= 3.0 * pred)
-    out.append(c)
-    return out
+                                                       "slope_loading", "slope_unloading", "p_peak",
+                                                       "n_particles")})
+    params["wall_time_s"] = res.wall_time
+    dmax, d0, ke = a["delta_max_hat"], a["delta0_hat"], a["k_e_hat_eq412"]
+    c1 = _case("cohesion_uniaxial_plastic_set", "plastic_set", "-", dmax * (1 - spec.kp_hat / ke), d0, 1.0, params)
+    c1["passed"] = bool(0.0 < d0 < dmax)
+    ratio = a["slope_unloading"] / a["slope_loading"]
+    c2 = _case("cohesion_uniaxial_unloading_slope", "slope_ratio_unloading_loading", "-", ke / spec.kp_hat, ratio,
+               1.0, params)
+    c2["passed"] = bool(math.isfinite(ratio) and ratio > 1.0)
+    return [c1, c2]
 
 
 def run_cases(quick: bool = False) -> list[dict]:

@@ -47,3 +47,8 @@ def test_eq56_closed_form_matches_eq52_eq43():
                 # r_eff = R* = r/2 = 0.5 so that 2 R* = r = 1
                 d0 = ep.equilibrium_overlap(dmax, kp, 1.0, phi, 0.5)
                 assert d0 == pytest.approx(V.eq56(dmax, kp, phi), rel=1e-12)
+
+
+def test_uniaxial_bed_plastic_set_and_stiffer_unloading():
+    # reported against eq. 4.11/4.12, asserted only as sanity bounds (see dem/verify_cohesion.uniaxial_cases)
+    _check(V.uniaxial_cases(quick=True))
