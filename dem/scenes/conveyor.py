@@ -73,7 +73,7 @@ class ConveyorSettings:
 
     n_pitches: int = 5
     settle_time: float = 0.4
-    settle_rounds: int = 3
+    settle_rounds: int = 4
     transient_time: float = 10.0
     gather_time: float = 10.0
     snapshot_interval: float = 0.05
@@ -416,18 +416,25 @@ def velocity_means(velocity):
 
 # ============================================================================================ filling
 def lattice_fill(g: ConveyorGeometry, r_mean, polydispersity, rng, *, y_min=None, gap=0.02):
-    """Candidate (positions (n, 3), radii (n,)) on a simple cubic lattice of spacing s = 2 r_max (1 + gap) in the
-    annulus of the periodic box, at least r from casing and shaft and clear of the flight at t = 0 (exact flight
-    distance). The axial spacing is L / floor(L/s) so that the lattice is periodic without overlap."""
-    import dem.walls as W  # noqa: PLC0415
-
+    """Candidate (positions (n, 3), radii (n,)) on a face-centred cubic lattice of nearest-neighbour distance
+    s = 2 r_max (1 + gap) (packing 0.74 (r/(r_max (1 + gap)))^3) in the annulus of the periodic box, at least r
+    from casing and shaft and clear of the flight at t = 0 (exact flight distance); only sites above ``y_min`` if
+    given. The cube side along z is stretched to L / floor(L/a) (a = √2 s), so the lattice is periodic over L and
+    no two sites are closer than s."""
     r_max = r_mean * (1 + polydispersity)
     s = 2 * r_max * (1 + gap)
-    nz = int(math.floor(g.L / s))
-    z = g.z0 + (np.arange(nz) + 0.5) * (g.L / nz)
-    xy = np.arange(-g.R_C, g.R_C + s, s) + (rng.random(2)[:, None] - 0.5) * s
-    X, Y, Zz = np.meshgrid(xy[0], xy[1], z, indexing="ij")
-    P = np.stack([X.ravel(), Y.ravel(), Zz.ravel()], 1)
+    a = math.sqrt(2.0) * s
+    nz = int(math.floor(g.L / a))
+    if nz < 1:
+        raise ConveyorError(f"periodic length L = {g.L!r} m is shorter than the lattice cube side {a:.4g} m")
+    az = g.L / nz
+    off = (rng.random(2) - 0.5) * a
+    nxy = int(math.ceil(2 * g.R_C / a)) + 2
+    ix = np.arange(-nxy // 2 - 1, nxy // 2 + 2)
+    I, J, K = np.meshgrid(ix, ix, np.arange(nz), indexing="ij")
+    base = np.stack([I.ravel() * a + off[0], J.ravel() * a + off[1], g.z0 + K.ravel() * az], 1)
+    basis = np.array([[0, 0, 0], [0.5 * a, 0.5 * a, 0], [0.5 * a, 0, 0.5 * az], [0, 0.5 * a, 0.5 * az]])
+    P = (base[:, None, :] + basis[None, :, :]).reshape(-1, 3)
     if y_min is not None:
         P = P[P[:, 1] > y_min]
     r = r_mean * (1.0 + polydispersity * (2.0 * rng.random(len(P)) - 1.0))
@@ -439,7 +446,6 @@ def lattice_fill(g: ConveyorGeometry, r_mean, polydispersity, rng, *, y_min=None
     from .walls import _min_distance  # noqa: PLC0415
     d = _min_distance(arr, len(ws), 0.0, np.ascontiguousarray(P), np.zeros(len(ws), np.int64))
     keep = d > r * (1 + 1e-3)
-    del W
     return P[keep], r[keep]
 
 
@@ -499,6 +505,7 @@ def settle(scene, settings: ConveyorSettings, *, shaft_radius=None, log=None):
     w0 = time.perf_counter()
     dt = _dt_for(scene, settings)
     ke = math.nan
+    full_y = g.R_C - 3 * pm.r_max          # stop topping up once the settled top reaches this height
     for k in range(settings.settle_rounds):
         y_min = None if len(x) == 0 else float(np.percentile(x[:, 1], 99)) - 2 * pm.r_max
         P, rr = lattice_fill(g, pm.radius, pm.polydispersity, rng, y_min=y_min, gap=settings.lattice_gap)
@@ -514,6 +521,8 @@ def settle(scene, settings: ConveyorSettings, *, shaft_radius=None, log=None):
         if log:
             log(f"settle round {k + 1}/{settings.settle_rounds}: +{int(ok.sum())} particles, n = {len(x)}, "
                 f"top y = {x[:, 1].max():.4g} m, E_kin = {ke:.3g} J, wall {time.perf_counter() - w0:.0f} s")
+        if float(np.percentile(x[:, 1], 99.5)) >= full_y:
+            break
     return dict(position=x, velocity=v, radius=r, n=len(x), top_y=float(x[:, 1].max()), kinetic_energy=ke, dt=dt,
                 wall_s=time.perf_counter() - w0, R_S=g.R_S, n_pitches=g.n_pitches, seed=scene.seed)
 
@@ -607,7 +616,7 @@ THESIS_MU_PC = (0.15, 0.25, 0.35, 0.45, 0.55)     # fig. 2.10
 
 SWEEPS = {
     # the thesis' study: 5 pitches, ε from 5 % to 100 % in 5 % steps, 10 s transient + 10 s of data
-    "full": dict(settings=dict(n_pitches=5, settle_time=0.5, settle_rounds=3, transient_time=10.0,
+    "full": dict(settings=dict(n_pitches=5, settle_time=0.5, settle_rounds=4, transient_time=10.0,
                                gather_time=10.0),
                  shaft=dict(shaft_radii=THESIS_SHAFTS, omegas=THESIS_OMEGAS, mu_pc=(0.25,),
                             fills=tuple(round(0.05 * k, 2) for k in range(1, 21))),
@@ -615,7 +624,7 @@ SWEEPS = {
                                fills=tuple(round(0.05 * k, 2) for k in range(1, 21)))),
     # sized for about an hour on 2 cores at ~1 µs per particle-step: one pitch, short transient and gathering,
     # coarse fill steps concentrated around the shaft top (ε = ρ_S, fill 0.69 .. 0.80)
-    "quick": dict(settings=dict(n_pitches=1, settle_time=0.3, settle_rounds=2, transient_time=0.6,
+    "quick": dict(settings=dict(n_pitches=1, settle_time=0.25, settle_rounds=3, transient_time=0.6,
                                 gather_time=1.0),
                   shaft=dict(shaft_radii=THESIS_SHAFTS, omegas=(34.3, 48.0), mu_pc=(0.25,),
                              fills=(0.3, 0.6, 0.7, 0.8, 0.9, 1.0)),
