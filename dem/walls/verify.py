@@ -13,6 +13,8 @@
   R* = r) balances F; measured is max over steps of | |Σ F_i n_i| − F_ana | / F_ana with F_ana the force against the
   analytic cylinder at the same load (= F), plus the overlap deviation max |δ_max − δ_ana| / δ_ana in its own case.
   A double contact at an edge would split the load (δ drops by 2^{2/3}), a leak would lose it.
+* ``stl_wall_dynamic_flat_mesh`` (full set only): the DEM engine drives a sphere from sliding to rolling across a
+  triangulated square and across its plane; trajectories must agree (see :func:`dynamic_flat_mesh_case`).
 * ``helicoid_mesh_force`` (``force_deviation``): sphere centres placed at overlap δ0 from the analytic flight (flanks,
   rim, edges, end faces; random), Hertz force vector from the analytic helicoid vs from a fine triangulation of it
   (``triangulate('helicoid', ...)``): max |F_mesh − F_ana| / |F_ana|.
@@ -29,7 +31,8 @@ from .kernels import wall_contacts, wall_distance
 from .reference import inside_solid, reference_distance
 from .triangulate import triangulate
 
-__all__ = ["run_cases", "distance_cases", "edge_continuity_cases", "helicoid_mesh_case", "hertz_force"]
+__all__ = ["run_cases", "distance_cases", "edge_continuity_cases", "helicoid_mesh_case", "dynamic_flat_mesh_case",
+           "hertz_force"]
 
 _R_SCALE = 1e-3
 
@@ -262,6 +265,62 @@ def helicoid_mesh_case(quick=False, seed=7):
                               "(4/3)Y*sqrt(r)delta^1.5 n summed over contacts; max |F_mesh-F_ana|/|F_ana|"))]
 
 
+def _flat_square_mesh(L, n):
+    s = np.linspace(0.0, L, n + 1)
+    X, Z = np.meshgrid(s, s, indexing="ij")
+    V = np.stack([X.ravel(), np.zeros(X.size), Z.ravel()], 1)
+    idx = np.arange(V.shape[0]).reshape(n + 1, n + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    return V, np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+def dynamic_flat_mesh_case(t_end=0.04):
+    """``stl_wall_dynamic_flat_mesh``: the DEM engine (dem.engine) runs a sphere launched sliding across a
+    triangulated square (12 x 12 cells, 288 triangles: it crosses grid edges, diagonals and vertices while it goes
+    from sliding to rolling, Hertz-Mindlin with tangential history, gravity) and the same run on the analytic plane;
+    measured: max |x_mesh − x_plane| over the trajectory / path length. Identical geometry, so any double contact,
+    lost contact or reset of the tangential history at an edge shows up."""
+    from dem.contact import ContactModel  # noqa: PLC0415 (the engine is only needed for this case)
+    from dem.engine import Callback, DemSetup, Particles, Simulation  # noqa: PLC0415
+    from dem.materials import Material, MaterialTable  # noqa: PLC0415
+
+    r = 0.0009
+    x0 = np.array([[0.002, r - 2e-6, 0.003]])
+    v0 = np.array([[0.3, 0.0, 0.25]])
+    dt = 2e-6
+    traces = []
+    for mesh in (False, True):
+        mt = MaterialTable()
+        mt.add(Material("particle", 1e7, 0.3, 1560.0))
+        mt.add(Material("wall", math.inf, 0.3, 7800.0))
+        mt.set_pair(0, 0, restitution=0.5, mu_slide=0.5)
+        mt.set_pair(0, 1, restitution=0.5, mu_slide=0.3, mu_roll=0.0)
+        ws = WallSet()
+        if mesh:
+            V, F = _flat_square_mesh(0.02, 12)
+            ws.add_mesh(V, F, material=1)
+        else:
+            ws.add_plane((0.0, 0.0, 0.0), (0.0, 1.0, 0.0), material=1)
+        sim = Simulation(DemSetup(materials=mt, dt=dt, particles=Particles(x0.copy(), np.array([r]), 0, v0.copy()),
+                                  gravity=(0.0, -9.81, 0.0), walls=ws, contact=ContactModel(rolling="cdt"),
+                                  v_max=0.5, progress=False))
+        rec = []
+        sim.run(t_end, callbacks=[Callback(10, lambda s: rec.append(s.position[0].copy()))])
+        traces.append(np.array(rec))
+    A, M = traces
+    path = float(np.sum(np.linalg.norm(np.diff(A, axis=0), axis=1)))
+    dev = float(np.max(np.linalg.norm(A - M, axis=1)) / path)
+    return [_case("stl_wall_dynamic_flat_mesh", "max_trajectory_deviation", "-", 0.0, dev, dev, 1e-6,
+                  dict(sphere_radius_m=r, x0_m=x0[0].tolist(), v0_m_s=v0[0].tolist(), dt_s=dt, t_end_s=t_end,
+                       youngs_Pa=1e7, poisson=0.3, density=1560.0, wall="rigid", restitution=0.5, mu_slide=0.3,
+                       mesh="square 0.02 m, 12x12 cells, 288 triangles in y = 0", path_length_m=path,
+                       method="dem.engine run on the mesh vs the analytic plane; max |dx| / path length"))]
+
+
 def run_cases(quick=False):
-    """All dem.walls verification cases."""
-    return distance_cases(quick) + edge_continuity_cases(quick) + helicoid_mesh_case(quick)
+    """All dem.walls verification cases; the engine-driven ``stl_wall_dynamic_flat_mesh`` only in the full set
+    (its first Numba compilation of the engine kernels takes about a minute)."""
+    cases = distance_cases(quick) + edge_continuity_cases(quick) + helicoid_mesh_case(quick)
+    if not quick:
+        cases += dynamic_flat_mesh_case()
+    return cases
