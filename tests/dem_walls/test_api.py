@@ -125,3 +125,54 @@ def test_capacity_keeps_deepest_contact():
     ov1, nn1, vw1, kk1 = _out(1)
     assert wall_contacts(W, 0, 0.0, *q, 0.0015, ov1, nn1, vw1, kk1) == 1
     assert ov1[0] == pytest.approx(deepest, rel=1e-12)
+
+
+def test_set_omega_errors_and_add_stl_missing_file(tmp_path):
+    ws = WallSet()
+    ws.add_plane((0, 0, 0), (0, 0, 1))
+    ws.add_plane((0, 0, 0), (0, 0, 1), rotation=((0, 0, 0), (0, 0, 1), 0.0))
+    W = ws.compile()
+    with pytest.raises(WallInputError, match="no rotation axis"):
+        set_omega(W, 0, 1.0, 0.0)
+    with pytest.raises(WallInputError, match="out of range"):
+        set_omega(W, 5, 1.0, 0.0)
+    for k in range(31):
+        set_omega(W, 1, 1.0 + k, 0.1 * (k + 1))
+    with pytest.raises(WallInputError, match="schedule full"):
+        set_omega(W, 1, 0.0, 10.0)
+    with pytest.raises(WallInputError, match="does not exist"):
+        WallSet().add_stl(str(tmp_path / "missing.stl"))
+
+
+def test_box_faces_point_inwards():
+    ws = WallSet()
+    ws.add_box_faces((0, 0, 0), (0.01, 0.02, 0.03))
+    W = ws.compile()
+    ov, nn, vw, kk = _out()
+    c = np.array([0.005, 0.01, 0.015])
+    for w in range(6):
+        a = np.array([W.basis[w, 2, 0], W.basis[w, 2, 1], W.basis[w, 2, 2]])
+        o = np.array(W.origin[w])
+        assert (c - o) @ a > 0        # the plate normal points to the box centre
+
+
+def test_sector_cylinder_window():
+    # casing R = 19.5 mm with the sector 60° < φ < 120° (the hopper opening, +y side) removed
+    R = 0.0195
+    ws = WallSet()
+    ws.add_cylinder((0, 0, 0), (0, 0, 1), R, 0.0, 0.1, phi_range=(math.radians(120), math.radians(420)),
+                    u_dir=(1, 0, 0), rotation=((0, 0, 0), (0, 0, 1), 0.0))
+    W = ws.compile()
+    ov, nn, vw, kk = _out()
+    r = 0.0009
+    # below the opening (φ = 270°): the full cylinder's contact
+    assert wall_contacts(W, 0, 0.0, 0.0, -(R - 0.0008), 0.05, r, ov, nn, vw, kk) == 1
+    assert ov[0] == pytest.approx(1e-4) and np.allclose(nn[0], [0, 1, 0])
+    # in the opening, on its axis plane (φ = 90°): nothing within r unless next to an edge
+    assert wall_contacts(W, 0, 0.0, 0.0, R - 0.0008, 0.05, r, ov, nn, vw, kk) == 0
+    # just inside the opening next to its edge at φ = 60°: distance to the straight boundary line
+    phi = math.radians(62.0)
+    p = np.array([R * math.cos(phi), R * math.sin(phi), 0.05])
+    d_edge = 2 * R * math.sin(math.radians(1.0))
+    assert wall_distance(W, 0, 0.0, *p) == pytest.approx(d_edge, rel=1e-12)
+    assert wall_max_approach_speed(W, 0, 0.0) == 0.0 and W.spin_sym[0] == 0
