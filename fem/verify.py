@@ -175,7 +175,10 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     refs = (1.0, 2.0, 4.0) if quick else (1.0, 1.5, 2.25)
     peaks = []
     for r in refs:
-        mp = replace(st.mesh, refine=r, n_x=1 if quick else st.mesh.n_x)
+        if quick:   # refine the profile only (the frozen-density solve is uniform over the width)
+            mp = replace(st.mesh, n_z=round(st.mesh.n_z * r), n_y=round(st.mesh.n_y * r), n_x=1)
+        else:
+            mp = replace(st.mesh, refine=r)
         if quick:
             mesh, ft = build_nip_mesh(st.geometry, mp)
             fl = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(), uniform_inlet(U))

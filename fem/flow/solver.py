@@ -8,11 +8,11 @@ Momentum (quasi-static, inertia neglected), weak form for all v with v = 0 on th
 with σ from stress.py (DPC cap, associated flow, regularised by ε̇_0 and c_v), n the exact analytic normal of each
 wall (roll cylinders, seal and chamber planes), v_w = ω × (x − x_axis) on the rolls and 0 on seals and walls.
 Inlet: u = u_in(x, y, t) (all three components, the normal component of a wall removed on the inlet edge nodes);
-outlet (minimum gap): u_z = ω_R R, tangential traction free ("ribbon_speed", default) or traction free.
+outlet (minimum gap): u_z = ω_R R, u_y = 0, u_x traction free ("ribbon_speed", default) or traction free.
 
 Mass (backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
-    ∫ [(ρ − ρ_n)/Δt w − ρ u·∇w] dx + ∫_{in ∪ out} ρ u·n w ds + ∫ τ (u·∇w) [(ρ − ρ_n)/Δt + ∇·(ρu)] dx = 0,
-ρ = ρ_in on the inlet,
+    ∫ [(ρ − ρ_n)/Δt w − ρ u·∇w] dx + ∫_out ρ u·n w ds + ∫_in ρ_in u·n w ds
+        + ∫ τ (u·∇w) [(ρ − ρ_n)/Δt + ∇·(ρu)] dx = 0      (inflow ρ = ρ_in imposed weakly, upwind),
 τ = ((2/Δt)² + (2|u|/h)²)^(-1/2); ρ is then clipped to [ρ_floor, ρ_ceiling] (counted and reported).
 Units: SI (m, s, Pa); ρ is the relative density (−).
 """
@@ -167,11 +167,13 @@ class NipFlow:
         self.bc_u = dolfinx.fem.dirichletbc(self.u_in, self.inlet_dofs)
         bcs_u = [self.bc_u]
         if s.outlet == "ribbon_speed":
-            # the ribbon leaves the minimum gap with the roll surface speed (u_z = ω_R R), u_x, u_y traction free
-            out_dofs = dolfinx.fem.locate_dofs_topological(V.sub(2), fdim, facet_tags.find(T["outlet"]))
+            # the ribbon leaves the minimum gap with the roll surface speed (u_z = ω_R R)
+            # and along z (u_y = 0: both roll surfaces move along z at the gap); u_x is free
+            out_f = facet_tags.find(T["outlet"])
+            out_dofs = dolfinx.fem.locate_dofs_topological(V.sub(2), fdim, out_f)
             bcs_u.append(dolfinx.fem.dirichletbc(PETSc.ScalarType(self.v_roll), out_dofs, V.sub(2)))
-        rdofs = dolfinx.fem.locate_dofs_topological(Q, fdim, inlet_facets)
-        self.bc_rho = dolfinx.fem.dirichletbc(PETSc.ScalarType(s.rho_in), rdofs, Q)
+            out_dofs_y = dolfinx.fem.locate_dofs_topological(V.sub(1), fdim, out_f)
+            bcs_u.append(dolfinx.fem.dirichletbc(PETSc.ScalarType(0.0), out_dofs_y, V.sub(1)))
 
         opts = {"snes_type": "newtonls", "snes_linesearch_type": "bt", "snes_rtol": s.snes_rtol,
                 "snes_atol": 1e-12, "snes_stol": 0.0, "snes_max_it": s.snes_max_it, **_debug_opts()}
@@ -195,18 +197,21 @@ class NipFlow:
         wt = w + tau * ufl.dot(u, ufl.grad(w))
         # conservative weak form integrated by parts: the walls carry no mass flux by construction (their discrete
         # u·n, from the penalty and the faceted geometry, is not allowed to leak mass); inlet/outlet fluxes explicit
-        dsio = ds(T["inlet"]) + ds(T["outlet"])
-        a = (rt / self.dt_c * w - rt * ufl.dot(u, ufl.grad(w))) * dx + rt * ufl.dot(u, nvec_) * w * dsio
+        # inflow flux imposed weakly (upwind: ρ = ρ_in on the inlet), so the discrete mass balance is exact:
+        # d/dt ∫ρ = ∫_in ρ_in |u·n| − ∫_out ρ u·n (a strong Dirichlet ρ = ρ_in made the inflow depend on the first
+        # element layer: 5 % mass imbalance on the quick mesh)
+        self.rho_in_c = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.rho_in))
+        a = (rt / self.dt_c * w - rt * ufl.dot(u, ufl.grad(w))) * dx + rt * ufl.dot(u, nvec_) * w * ds(T["outlet"])
         a += tau * ufl.dot(u, ufl.grad(w)) * (rt / self.dt_c + ufl.div(rt * u)) * dx
-        L = self.rho_n / self.dt_c * wt * dx
+        L = self.rho_n / self.dt_c * wt * dx - self.rho_in_c * ufl.dot(u, nvec_) * w * ds(T["inlet"])
         self.rho_problem = dolfinx.fem.petsc.LinearProblem(
-            a, L, u=self.rho, bcs=[self.bc_rho], petsc_options_prefix=self._prefix + "rho_",
+            a, L, u=self.rho, bcs=[], petsc_options_prefix=self._prefix + "rho_",
             petsc_options={"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
 
         # diagnostics forms
         nvec = ufl.FacetNormal(mesh)
-        self._form_flux = {k: dolfinx.fem.form(self.rho * ufl.dot(u, nvec) * ds(T[k]))
-                           for k in ("inlet", "outlet")}
+        self._form_flux = {"inlet": dolfinx.fem.form(self.rho_in_c * ufl.dot(u, nvec) * ds(T["inlet"])),
+                           "outlet": dolfinx.fem.form(self.rho * ufl.dot(u, nvec) * ds(T["outlet"]))}
         leak = sum(self.rho * ufl.dot(u, nvec) * ds(T[name]) for name, *_ in walls)
         self._form_leak = dolfinx.fem.form(leak)
         self._form_mass = dolfinx.fem.form(self.rho * ufl.dx)
