@@ -8,7 +8,8 @@
   negative distance, checked separately in the tests).
 * ``stl_wall_edge_continuity`` (``max_force_deviation``) and ``stl_wall_edge_continuity_outer``: a sphere pressed by
   a constant radial load F against the inside (outside) of a triangulated cylinder and driven quasi-statically along
-  a helical path across many facet edges and vertices. At every step the radial position is solved (bisection) so
+  a helical path across many facet edges and vertices (the mesh written by ``WallSet.to_stl`` and read back by
+  ``WallSet.add_stl``). At every step the radial position is solved (bisection) so
   that the radial component of the summed Hertz forces F_i = (4/3) Y* sqrt(r) δ_i^{3/2} (dem-contact.md, wall
   R* = r) balances F; measured is max over steps of | |Σ F_i n_i| − F_ana | / F_ana with F_ana the force against the
   analytic cylinder at the same load (= F), plus the overlap deviation max |δ_max − δ_ana| / δ_ana in its own case.
@@ -22,6 +23,8 @@
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 
 import numpy as np
 from numba import njit
@@ -182,10 +185,13 @@ def edge_continuity_cases(quick=False):
     for inner in (True, False):
         p = dict(axis_point=np.zeros(3), axis_dir=np.array([0.0, 0.0, 1.0]), radius=R, z_min=zlo, z_max=zhi,
                  inner=inner)
-        V, Fc = triangulate("cylinder", p, res)
         ws = WallSet()
         wa = ws.add_cylinder(p["axis_point"], p["axis_dir"], R, zlo, zhi, inner=inner)
-        wm = ws.add_mesh(V, Fc)
+        with tempfile.TemporaryDirectory() as tmp:     # the mesh goes through a binary STL file (float32)
+            path = os.path.join(tmp, "cylinder.stl")
+            ws.to_stl(path, res, walls=[wa])
+            wm = ws.add_stl(path)
+        n_tri = int(ws.walls[wm]["params"]["n_faces"])
         W = ws.compile()
         out_a = np.zeros((n_steps, 4))
         out_m = np.zeros((n_steps, 4))
@@ -196,7 +202,8 @@ def edge_continuity_cases(quick=False):
         # facet angle and the jump-free condition α < sqrt(2 δ / r) (dem.walls.mesh)
         alpha = 2 * math.pi / n_seg
         params = dict(R_cylinder_m=R, sphere_radius_m=r, Ystar_Pa=Ystar, load_N=F, delta_expected_m=dF,
-                      inner=inner, n_segments=n_seg, n_triangles=int(Fc.shape[0]), triangulation_edge_m=res,
+                      inner=inner, n_segments=n_seg, n_triangles=n_tri, triangulation_edge_m=res,
+                      mesh_source="WallSet.to_stl (binary STL, float32) read back by WallSet.add_stl (meshio)",
                       facet_angle_rad=alpha, jump_free_limit_rad=math.sqrt(2 * delta0 / r), n_steps=n_steps,
                       path=dict(phi_rad=[float(phis[0]), float(phis[-1])], z_m=[float(zs[0]), float(zs[-1])]),
                       method="quasi-static: radial position solved by bisection so the radial component of the "
