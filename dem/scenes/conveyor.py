@@ -528,8 +528,9 @@ def settle(scene, settings: ConveyorSettings, *, shaft_radius=None, log=None):
 
 
 def run_point(scene, settings: ConveyorSettings, settled: dict, *, epsilon: float, omega_rpm: float | None = None,
-              mu_pc: float | None = None, log=None) -> dict:
-    """One sweep point: cut the settled bed at y = ε R_C, run the screw at ω, measure (see module doc)."""
+              mu_pc: float | None = None, log=None, final: dict | None = None) -> dict:
+    """One sweep point: cut the settled bed at y = ε R_C, run the screw at ω, measure (see module doc).
+    ``final``: if a dict is given, it receives the final ids, position, velocity and radius arrays."""
     import dem.walls as W  # noqa: PLC0415
     from dem.engine import Callback, Simulation  # noqa: PLC0415
     settings.validate()
@@ -576,6 +577,9 @@ def run_point(scene, settings: ConveyorSettings, settled: dict, *, epsilon: floa
     sample(sim)
     sim.run(t_g + settings.gather_time, callbacks=[Callback(every, sample)])
     wall = time.perf_counter() - w0
+    if final is not None:
+        final.update(ids=sim.ids.copy(), position=sim.position.copy(), velocity=sim.velocity.copy(),
+                     radius=sim.radius.copy(), t=sim.t)
     Vdot = tm.mean()
     vzs, vrs = screw_velocities(g.omega, g.pitch, g.R_S, g.R_C)
     eta, eta_phi = efficiency(Vdot, epsilon, g.omega, g.pitch, g.R_S, g.R_C, settings.packing_fraction)
