@@ -426,7 +426,7 @@ class WallSet:
                 mesh_id[w] = j
                 j += 1
         nm = len(meshes)
-        tri_x, tri_v, tri_patch, cell_start, cell_items, cell_far = [], [], [], [], [], []
+        tri_x, tri_v, tri_patch, cell_start, cell_items, cell_far, tri_cell0 = [], [], [], [], [], [], []
         mesh_tri0 = np.zeros(nm, np.int64)
         mesh_ntri = np.zeros(nm, np.int64)
         grid_lo = np.zeros((nm, 3))
@@ -450,6 +450,7 @@ class WallSet:
             cell_start.append(pm.cell_start + it0)
             cell_items.append(pm.cell_items + t0)
             cell_far.append(pm.cell_far)
+            tri_cell0.append(pm.cell_lo)
             t0 += ntri
             v0 += pm.vertices.shape[0]
             p0 += int(pm.patch.max()) + 1
@@ -464,4 +465,5 @@ class WallSet:
                           tri_patch=cat(tri_patch, (0,), np.int64), mesh_tri0=mesh_tri0, mesh_ntri=mesh_ntri,
                           grid_lo=grid_lo, grid_h=grid_h, grid_n=grid_n, grid_c0=grid_c0,
                           cell_start=cat(cell_start, (0,), np.int64), cell_items=cat(cell_items, (0,), np.int64),
-                          cell_far=cat(cell_far, (0,), np.int64), mesh_lo=mesh_lo, mesh_hi=mesh_hi)
+                          cell_far=cat(cell_far, (0,), np.int64), mesh_lo=mesh_lo, mesh_hi=mesh_hi,
+                          tri_cell0=cat(tri_cell0, (0, 3), np.int64))

@@ -59,6 +59,7 @@ Mesh tables (concatenated over all mesh walls; ``m = mesh_id[w]``):
 ``cell_items``     (nitems,) int64        global triangle indices
 ``cell_far``       (ncell,) int64         Chebyshev cell distance to the nearest occupied cell (capped)
 ``mesh_lo/hi``     (nm, 3) float64        bounding box of mesh m (body frame)
+``tri_cell0``      (ntri, 3) int64        first grid cell (i, j, k) of each triangle's cell range (dedupe in queries)
 =================  ====================  =====================================================================
 
 The arrays are mutable: ``set_omega``, ``set_active`` and ``set_velocity`` (dem.walls.motion) edit them in place
@@ -88,7 +89,7 @@ MAXSEG = 32
 FIELDS = ("kind", "material", "origin", "basis", "par", "rot_c", "rot_k", "sched_t", "sched_w", "sched_th",
           "sched_n", "vel", "trans_t0", "trans_off", "active", "spin_radius", "spin_sym", "mesh_id",
           "tri_x", "tri_v", "tri_patch", "mesh_tri0", "mesh_ntri", "grid_lo", "grid_h", "grid_n", "grid_c0",
-          "cell_start", "cell_items", "cell_far", "mesh_lo", "mesh_hi")
+          "cell_start", "cell_items", "cell_far", "mesh_lo", "mesh_hi", "tri_cell0")
 
 
 

@@ -128,16 +128,13 @@ def mesh_contacts(W, m, px, py, pz, r, out_overlap, out_normal, out_key):
                 g = base + i + nx * (j + ny * k)
                 for it in range(W.cell_start[g], W.cell_start[g + 1]):
                     tri = W.cell_items[it]
+                    # visit each triangle once: in the first cell of (its cell range ∩ the query range)
+                    if (i != max(W.tri_cell0[tri, 0], i0) or j != max(W.tri_cell0[tri, 1], j0)
+                            or k != max(W.tri_cell0[tri, 2], k0)):
+                        continue
                     qx, qy, qz = closest_point_triangle(px, py, pz, W.tri_x[tri])
                     d2 = (px - qx) ** 2 + (py - qy) ** 2 + (pz - qz) ** 2
                     if not (d2 < r2):  # also skips NaN
-                        continue
-                    seen = False
-                    for a in range(nt):
-                        if tid[a] == tri:
-                            seen = True
-                            break
-                    if seen:
                         continue
                     slot = nt
                     if nt == MAX_TOUCH:

@@ -5,7 +5,7 @@
 * Smooth patches: triangles joined across shared edges whose normals differ by less than ``patch_angle``
   (orientation-free, |n1·n2| > cos angle), connected components via scipy.sparse.csgraph.
 * Grid: cubic cells of size h over the mesh box padded by one cell; each triangle is listed in every cell its
-  bounding box overlaps (CSR); ``cell_far`` is the chessboard distance of each cell to the nearest occupied cell.
+  bounding box overlaps (CSR), ``cell_lo`` the first cell (i, j, k) of each triangle's range; ``cell_far`` is the chessboard distance of each cell to the nearest occupied cell.
 """
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ __all__ = ["prepare_mesh", "PreparedMesh"]
 class PreparedMesh:
     """Arrays of one prepared mesh (local vertex ids; the compiler offsets them)."""
 
-    def __init__(self, vertices, faces, patch, lo, hi, h, dims, cell_start, cell_items, cell_far):
+    def __init__(self, vertices, faces, patch, lo, hi, h, dims, cell_start, cell_items, cell_far, cell_lo):
         self.vertices = vertices
         self.faces = faces
         self.patch = patch
@@ -36,6 +36,7 @@ class PreparedMesh:
         self.cell_start = cell_start
         self.cell_items = cell_items
         self.cell_far = cell_far
+        self.cell_lo = cell_lo
 
 
 @njit(cache=True)
@@ -66,7 +67,7 @@ def _grid_fill(tri_lo, tri_hi, glo, h, nx, ny, nz):
                     c = i + nx * (j + ny * k)
                     items[fill[c]] = t
                     fill[c] += 1
-    return start, items
+    return start, items, rng[:, 0::2].copy()
 
 
 def prepare_mesh(vertices, faces, *, cell_size=None, patch_angle_deg=30.0, tol=None, max_cells=4_000_000):
@@ -128,8 +129,8 @@ def prepare_mesh(vertices, faces, *, cell_size=None, patch_angle_deg=30.0, tol=N
             break
         h *= 1.25
     glo = lo - h
-    start, items = _grid_fill(X.min(1), X.max(1), glo, h, int(dims[0]), int(dims[1]), int(dims[2]))
+    start, items, cell_lo = _grid_fill(X.min(1), X.max(1), glo, h, int(dims[0]), int(dims[1]), int(dims[2]))
     occupied = (np.diff(start) > 0).reshape(dims[2], dims[1], dims[0])
     far = ndimage.distance_transform_cdt(~occupied, metric="chessboard").astype(np.int64)
     return PreparedMesh(Vm, Fm.astype(np.int64), patch.astype(np.int64), lo, hi, h, dims, start, items,
-                        far.reshape(-1))
+                        far.reshape(-1), cell_lo)
