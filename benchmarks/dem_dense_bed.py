@@ -2,8 +2,10 @@
 
 The bed is the engine-neutral definition of ``dem.liggghts.dense_bed`` (n polydisperse spheres r = 0.9 mm ± 10 %,
 Table 3.2 materials, Hertz + tangential history + CDT rolling, a box of six plane walls, dt = 1e-6 s, gravity).
-Protocol for each n: settle ``--settle`` steps from the lattice (1 thread), then time ``--steps`` steps for
-threads = 1 and 2 with CDT rolling and with rolling off, from the same settled state. Prints µs per particle-step
+Protocol for each n: settle the lattice under gravity (the bed's ``n_settle`` steps; by LIGGGHTS when it is on
+PATH, so both engines are timed from the identical settled state, else by this engine), then time ``--steps``
+steps for threads = 1 and 2 with CDT rolling and with rolling off (contact history starts empty, as in the
+LIGGGHTS restart). Prints µs per particle-step
 (wall time of the stepping loop / (steps · particles)), the neighbour-rebuild share, the 1 -> 2 thread speed-up,
 and the LIGGGHTS µs per particle-step for the same bed and protocol (np = 1) and the time ratio.
 
@@ -63,35 +65,50 @@ def _time(sim, steps):
     return wall, nreb, per_rebuild
 
 
-def engine_rows(bed, settle_steps, steps, threads_list=(1, 2)):
-    parts = Particles(bed.position, bed.radius, 0)
-    sim = Simulation(_setup(bed, "cdt", 1, parts))
+def settle_ours(bed, settle_steps):
+    sim = Simulation(_setup(bed, "cdt", 1, Particles(bed.position, bed.radius, 0)))
     w0 = time.perf_counter()
     sim.run(settle_steps * bed.dt)
-    settle_wall = time.perf_counter() - w0
-    state = Particles(sim.position.copy(), sim.radius.copy(), 0, sim.velocity.copy(), sim.omega.copy(),
-                      sim.ids.copy())
-    contacts = sim.NB[1].size
+    wall = time.perf_counter() - w0
+    return Particles(sim.position.copy(), sim.radius.copy(), 0, sim.velocity.copy(), sim.omega.copy(),
+                     sim.ids.copy()), 1e6 * wall / (settle_steps * bed.n)
+
+
+def engine_rows(bed, state, steps, threads_list=(1, 2)):
+    contacts = None
     rows = []
     for rolling in ("cdt", "none"):
         for th in threads_list:
             numba.set_num_threads(th)
             s = Simulation(_setup(bed, rolling, th, copy.deepcopy(state)))
             wall, nreb, per = _time(s, steps)
+            if contacts is None:
+                d = np.linalg.norm(s.position[s.NB[1]] - np.repeat(s.position, np.diff(s.NB[0]), axis=0), axis=1)
+                rr = s.radius[s.NB[1]] + np.repeat(s.radius, np.diff(s.NB[0]))
+                contacts = int(np.sum(d < rr))
             rows.append(dict(n=bed.n, rolling=rolling, threads=th, us=1e6 * wall / (steps * bed.n),
                              rebuilds=nreb, rebuild_share=min(1.0, nreb * per / wall), steps=steps))
-    return rows, settle_wall, contacts
+    return rows, contacts
 
 
-def liggghts_row(bed_n, settle_steps, steps, workdir):
-    from dem.liggghts.dense_bed import run_dense_bed  # noqa: PLC0415
-    return run_dense_bed(bed_n, directory=workdir, np=1, n_settle=settle_steps, n_time=steps)
+def liggghts_settled(n, steps, workdir, n_settle=None):
+    """Settle with LIGGGHTS (cached in workdir) and time it (np = 1); returns (state, timings)."""
+    from dem.liggghts.dense_bed import run_dense_bed, settled_state  # noqa: PLC0415
+    kw = {} if n_settle is None else {"n_settle": n_settle}
+    ref = run_dense_bed(n, directory=workdir, np=1, n_time=steps, **kw)
+    st = settled_state(Path(workdir) / "settle" / "settled.dump")
+    order = np.argsort(st["ids"])
+    state = Particles(st["position"][order], st["radius"][order], 0, st["velocity"][order], st["omega"][order],
+                      st["ids"][order].astype(np.int64))
+    return state, ref
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, nargs="+", default=[20000, 80000])
-    ap.add_argument("--settle", type=int, default=3000)
+    ap.add_argument("--settle", type=int, default=None, help="settling steps (default: the bed's n_settle)")
+    ap.add_argument("--workdir", default=str(Path(tempfile.gettempdir()) / "rollcomp_dem_dense_bed"),
+                    help="where the LIGGGHTS runs and the settled beds are kept (reused)")
     ap.add_argument("--steps", type=int, default=500)
     ap.add_argument("--no-liggghts", action="store_true")
     a = ap.parse_args(argv)
@@ -99,16 +116,18 @@ def main(argv=None):
     print(f"cores: {os.cpu_count()}, load average at start: {os.getloadavg()}")
     table = []
     for n in a.n:
-        bed = dense_bed(n, n_settle=a.settle, n_time=a.steps)
-        rows, settle_wall, contacts = engine_rows(bed, a.settle, a.steps)
-        print(f"n = {n}: settled {a.settle} steps in {settle_wall:.1f} s; {contacts} list pairs; "
-              f"load {os.getloadavg()[0]:.2f}")
+        kw = {} if a.settle is None else {"n_settle": a.settle}
+        bed = dense_bed(n, n_time=a.steps, **kw)
         ref = None
         if lig:
-            with tempfile.TemporaryDirectory(prefix="demcore_bed_") as d:
-                ref = liggghts_row(n, a.settle, a.steps, d)
-            print(f"  LIGGGHTS np=1: {ref['us_per_particle_step']:.3f} us/particle-step (timed {ref['time_steps']} "
-                  f"steps; settle {ref['settle_us_per_particle_step']:.3f})")
+            state, ref = liggghts_settled(n, a.steps, Path(a.workdir) / f"n{n}", a.settle)
+            print(f"n = {n}: settled by LIGGGHTS ({ref['settle_steps']} steps); LIGGGHTS np=1: "
+                  f"{ref['us_per_particle_step']:.3f} us/particle-step over {ref['time_steps']} timed steps")
+        else:
+            state, us_settle = settle_ours(bed, bed.n_settle)
+            print(f"n = {n}: settled by this engine ({bed.n_settle} steps, {us_settle:.3f} us/particle-step)")
+        rows, contacts = engine_rows(bed, state, a.steps)
+        print(f"  {contacts} contacts ({2 * contacts / n:.2f} per particle); load {os.getloadavg()[0]:.2f}")
         base = {r["rolling"]: r["us"] for r in rows if r["threads"] == 1}
         for r in rows:
             r["speedup"] = base[r["rolling"]] / r["us"]

@@ -55,6 +55,7 @@ def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_id
                         break
     return start, cw, key, hist
 
+
 @njit(cache=True)
 def wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, walls, Pn, Pt, Pr, dt,
                   s_ov, s_n, s_vw, s_key, s_slot):
@@ -124,6 +125,7 @@ def image(dz, L):
         return dz - L * np.floor(dz / L + 0.5)
     return dz
 
+
 @njit(parallel=True, cache=True)
 def pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt, Pr, dt, L, ovbuf, ovidx):
     nch = chunks.shape[0] - 1
@@ -180,9 +182,11 @@ def pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt
         ovbuf[c] = best
         ovidx[c] = bi
 
+
 @njit(parallel=True, cache=True)
 def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
-               Pn, Pt, Pr, dt, wov, wovidx):
+               Pn, Pt, Pr, dt, wov, wovidx, inertia, kick_dt):
+    """F = m g + Σ chunk buffers + wall contacts; then, if kick_dt > 0, the closing half kick of velocity Verlet."""
     n = x.shape[0]
     nch = fbuf.shape[0]
     for c in prange(nch):
@@ -213,17 +217,29 @@ def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, w
             tq[i, 0] = b0
             tq[i, 1] = b1
             tq[i, 2] = b2
-            rat = wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, walls,
-                                Pn, Pt, Pr, dt, s_ov, s_n, s_vw, s_key, s_slot)
-            if rat > best:
-                best = rat
-                bi = i
+            if wc_start[i + 1] > wc_start[i]:
+                rat = wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, walls,
+                                    Pn, Pt, Pr, dt, s_ov, s_n, s_vw, s_key, s_slot)
+                if rat > best:
+                    best = rat
+                    bi = i
+            if kick_dt > 0.0:
+                im = 0.5 * kick_dt / m[i]
+                ii = 0.5 * kick_dt / inertia[i]
+                v[i, 0] += im * f[i, 0]
+                v[i, 1] += im * f[i, 1]
+                v[i, 2] += im * f[i, 2]
+                w[i, 0] += ii * tq[i, 0]
+                w[i, 1] += ii * tq[i, 1]
+                w[i, 2] += ii * tq[i, 2]
         wov[c] = best
         wovidx[c] = bi
 
+
 @njit(cache=True)
-def forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx):
-    """Forces and torques at time t into f, tq; returns (largest overlap / radius, its particle)."""
+def forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx, kick_dt=0.0):
+    """Forces and torques at time t into f, tq (then the half kick if kick_dt > 0); returns
+    (largest overlap / radius, its particle)."""
     x, v, w, f, tq, r, m, inertia, mat, ids, xref = S_
     start, nbj, hist, chunks = NB
     wc_start, wc_w, wkey, whist = WC
@@ -231,7 +247,7 @@ def forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx)
     pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt, Pr, dt, L,
                 ovbuf[0], ovidx[0])
     sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
-               Pn, Pt, Pr, dt, ovbuf[1], ovidx[1])
+               Pn, Pt, Pr, dt, ovbuf[1], ovidx[1], inertia, kick_dt)
     best = 0.0
     bi = -1
     for a in range(2):
@@ -240,6 +256,7 @@ def forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx)
                 best = ovbuf[a, c]
                 bi = ovidx[a, c]
     return best, bi
+
 
 @njit(cache=True)
 def rebuild(t, S_, NB, WC, walls, nw, skin, L, z0, nch, old_ids):
@@ -259,6 +276,7 @@ def rebuild(t, S_, NB, WC, walls, nw, skin, L, z0, nch, old_ids):
         xref[i, 1] = x[i, 1]
         xref[i, 2] = x[i, 2]
     return (nstart, nj, nh, split_chunks(nstart, nch)), (ws, ww, wk, wh)
+
 
 @njit(parallel=True, cache=True)
 def kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax):
@@ -287,6 +305,7 @@ def kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax):
                 best = dd
         dmax[c] = best
 
+
 @njit(parallel=True, cache=True)
 def kick(v, w, f, tq, m, inertia, dt):
     h = 0.5 * dt
@@ -300,6 +319,7 @@ def kick(v, w, f, tq, m, inertia, dt):
         w[i, 1] += ii * tq[i, 1]
         w[i, 2] += ii * tq[i, 2]
 
+
 @njit(cache=True)
 def first_bad(a):
     for i in range(a.shape[0]):
@@ -307,6 +327,7 @@ def first_bad(a):
             if not np.isfinite(a[i, d]):
                 return i
     return -1
+
 
 @njit(cache=True)
 def advance(nsteps, step0, dt, S_, NB, WC, P, walls, nw, gx, gy, gz, skin, L, z0, wall_speed, t_build,
@@ -326,8 +347,7 @@ def advance(nsteps, step0, dt, S_, NB, WC, P, walls, nw, gx, gy, gz, skin, L, z0
             NB, WC = rebuild(t, S_, NB, WC, walls, nw, skin, L, z0, nch, ids)
             t_build = t
             stats[0] += 1
-        worst, wi = forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx)
-        kick(v, w, f, tq, m, inertia, dt)
+        worst, wi = forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx, dt)
         stats[1] += 1
         if worst > max_overlap:
             return STATUS_OVERLAP, s + 1, wi, worst, NB, WC, t_build

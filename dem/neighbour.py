@@ -49,7 +49,7 @@ def split_chunks(start, n_chunks):
     return c
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, out, k, write):
     ci = cell[i]
     c0 = ci % nc[0]
