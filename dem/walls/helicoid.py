@@ -301,13 +301,17 @@ def helicoid_contacts(par, x, y, z, r, out_overlap, out_normal, out_key):
     n, c0, c1, c2 = _candidates(lam, ps, pe, zr, phi, z)
     m = 0
     r2 = r * r
-    psi_prev = math.nan
+    psi_a = math.nan   # ψ* already reported (the end window may overlap a turn window: no duplicate)
+    psi_b = math.nan
     for j in range(n):
         c = c0 if j == 0 else (c1 if j == 1 else c2)
         ok, psi, f = _window_min(RS, RB, th, lam, ps, pe, zr, rho, phi, z, c, r)
-        if not ok or not (f < r2) or abs(psi - psi_prev) < 1e-9:
+        if not ok or not (f < r2) or abs(psi - psi_a) < 1e-9 or abs(psi - psi_b) < 1e-9:
             continue
-        psi_prev = psi
+        if math.isnan(psi_a):
+            psi_a = psi
+        else:
+            psi_b = psi
         # nearest point of the cross-section at psi
         d = math.sqrt(f)
         cp = math.cos(psi)

@@ -121,3 +121,33 @@ def test_roll_surface_speed_and_symmetry():
     n = wall_contacts(W, 0, 1.0, 0.0, 0.0010, 0.21, 0.0009, ov, nn, vw, kk)
     assert n == 1 and ov[0] == pytest.approx(1e-4) and np.allclose(nn[0], [0, -1, 0])
     assert np.allclose(vw[0], [0.0, 0.0, -omR * 0.05])
+
+
+def test_flight_end_faces_single_contact_exact():
+    params = dict(axis_point=np.zeros(3), axis_dir=np.array([0, 0, 1.0]), pitch=0.0195, r_inner=0.0095,
+                  r_outer=0.0175, thickness=0.005, z_start=0.01, z_end=0.05, handedness=1, phase=0.3)
+    ws = WallSet()
+    ws.add_helicoid(params["axis_point"], params["axis_dir"], 0.0195, 0.0095, 0.0175, 0.005, 0.01, 0.05,
+                    phase=0.3)
+    W = ws.compile()
+    V, _ = triangulate("helicoid", params, 0.002)
+    from dem.walls.triangulate import helicoid_param
+    lam, ps, pe, zref = helicoid_param(params)
+    # vertices of the two radial end faces
+    ang = np.arctan2(V[:, 1], V[:, 0])
+    ends = V[(np.abs(np.angle(np.exp(1j * (ang - ps)))) < 1e-9) | (np.abs(np.angle(np.exp(1j * (ang - pe)))) < 1e-9)]
+    rng = np.random.default_rng(11)
+    ov, nn, vw, kk = _out()
+    r = 0.0012
+    done = 0
+    while done < 12:
+        q = ends[rng.integers(len(ends))] + rng.normal(size=3) * 5e-4
+        if inside_solid("helicoid", params, q):
+            continue
+        dref, qref = reference_distance("helicoid", params, q)
+        if not 1e-5 < dref < r:
+            continue
+        assert wall_contacts(W, 0, 0.0, *q, r, ov, nn, vw, kk) == 1
+        assert ov[0] == pytest.approx(r - dref, abs=1e-12)
+        assert np.allclose(nn[0], (q - qref) / dref, atol=1e-6)
+        done += 1
