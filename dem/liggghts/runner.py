@@ -57,10 +57,16 @@ def find_liggghts(name: str = "liggghts") -> str:
     return exe
 
 
-def liggghts_command(deck: str = "in.deck", np: int = 1, log: str = "log.liggghts") -> list:
-    """The command line that runs ``deck`` (relative to its directory) on ``np`` MPI ranks."""
+def liggghts_command(deck: str = "in.deck", np: int = 1, log: str = "log.liggghts", portable: bool = False) -> list:
+    """The command line that runs ``deck`` (relative to its directory) on ``np`` MPI ranks.
+
+    ``portable=True`` gives the plain ``[mpirun -np N] liggghts -in deck ...`` for another machine (a cluster;
+    ``--dry-run``) and needs neither LIGGGHTS nor MPI here."""
     if not (isinstance(np, int) and np >= 1):
         raise ValueError(f"np = {np!r}: number of MPI ranks must be an integer >= 1")
+    if portable:
+        cmd = ["liggghts", "-in", deck, "-log", log, "-echo", "none", "-nocite"]
+        return (["mpirun", "-np", str(np)] if np > 1 else []) + cmd
     cmd = [find_liggghts(), "-in", deck, "-log", log, "-echo", "none", "-nocite"]
     if np > 1:
         launcher = shutil.which("mpirun") or shutil.which("mpiexec")

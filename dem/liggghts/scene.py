@@ -256,7 +256,7 @@ def run_scene(scene, outdir, *, np: int | None = None, dry_run: bool = False, ti
                "fidelity": getattr(scene, "fidelity", None), **plan, "np": ranks,
                "steady_reached": None, "steady_note": "fixed schedule: the transient runs its full time budget"}
     if dry_run:
-        cmd = liggghts_command("in.deck", ranks)
+        cmd = liggghts_command("in.deck", ranks, portable=True)
         metrics["command"] = f"cd {shlex.quote(str(deck_dir))} && {shlex.join(cmd)}"
         print(metrics["command"], file=sys.stdout, flush=True)
     else:

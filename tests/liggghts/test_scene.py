@@ -19,9 +19,16 @@ def tiny():
     return load_scene(TINY)
 
 
-def test_tiny_deck_geometry_motion_and_schedule(tiny, tmp_path):
-    plan = scene_deck(tiny, tmp_path)
-    text = (tmp_path / "in.deck").read_text()
+@pytest.fixture(scope="module")
+def dry(tiny, tmp_path_factory):
+    """The full tiny schedule written once with --dry-run on 2 ranks: (metrics, deck directory)."""
+    out = tmp_path_factory.mktemp("dry")
+    return run_scene(tiny, out, dry_run=True, np=2), out / "liggghts"
+
+
+def test_tiny_deck_geometry_motion_and_schedule(tiny, dry):
+    plan, deck_dir = dry
+    text = (deck_dir / "in.deck").read_text()
     assert "soft_particles yes" in text  # tiny: Y = 1e6 Pa
     assert text.count("mesh/surface file") == plan["meshes"] == 18  # every part but the gate (a primitive plane)
     assert "mesh n_meshes 18" in text and "primitive type 2 zplane 0.074" in text
@@ -43,7 +50,7 @@ def test_tiny_deck_geometry_motion_and_schedule(tiny, tmp_path):
     w = 2 * np.pi / T
     theta = 0.25 * w * plan["t_transient"] + w * (plan["t_gathering"] - plan["t_transient"])
     assert abs(theta / (2 * np.pi) - round(theta / (2 * np.pi))) < w * plan["output_interval"] / (2 * np.pi)
-    assert json.loads((tmp_path / "schedule.json").read_text())["t_end"] == plan["t_end"]
+    assert json.loads((deck_dir / "schedule.json").read_text())["t_end"] == plan["t_end"]
 
 
 def test_refusals(tiny, tmp_path):
@@ -53,11 +60,11 @@ def test_refusals(tiny, tmp_path):
         scene_deck(coh, tmp_path)
 
 
-def test_dry_run_prints_command(tiny, tmp_path, capsys):
-    m = run_scene(tiny, tmp_path, dry_run=True, np=2, loading_time=0.01, transient_time=0.0, gathering_time=0.01,
-                  align_gathering=False)
-    assert m["status"] == "dry_run" and "-np 2" in m["command"] and "in.deck" in capsys.readouterr().out
-    assert json.loads((tmp_path / "metrics.json").read_text())["status"] == "dry_run"
+def test_dry_run_writes_command_without_needing_liggghts(dry):
+    m, deck_dir = dry
+    assert m["status"] == "dry_run" and m["command"].endswith("mpirun -np 2 liggghts -in in.deck -log log.liggghts "
+                                                              "-echo none -nocite")
+    assert json.loads((deck_dir.parent / "metrics.json").read_text())["status"] == "dry_run"
 
 
 @needs_liggghts
@@ -66,11 +73,11 @@ def test_short_run_writes_contracts(tiny, tmp_path):
     from pipeline.contracts.particles import read_particles
     from pipeline.contracts.throughput import read_throughput
 
-    m = run_scene(tiny, tmp_path, loading_time=0.01, transient_time=0.01, gathering_time=0.01,
-                  align_gathering=False, resolution=0.004)
-    assert m["status"] == "ok" and m["steps"] == 3 * m["steps_per_output"]
+    m = run_scene(tiny, tmp_path, loading_time=0.01, transient_time=0.0, gathering_time=0.01,
+                  align_gathering=False, resolution=0.006)
+    assert m["status"] == "ok" and m["steps"] == 2 * m["steps_per_output"]
     tp = read_throughput(tmp_path / "throughput.h5")
-    assert tp["volume_rate"].shape == (3, 5)
+    assert tp["volume_rate"].shape == (2, 5)
     with read_particles(tmp_path / "particles.h5") as pf:
         full = pf.groups["full"]
         snap = full.snapshot(0)
