@@ -76,3 +76,19 @@ def test_linear_limit_is_plain_spring():
     for d in (1e-5, 3e-5, 2e-5, 0.5e-5):
         f, fel = ep.force(P, 0, 0, d, 0.0, 1e-3, 1e-6, hist, 0, 0)
         assert f == pytest.approx(300.0 * d, rel=1e-14) and fel == pytest.approx(300.0 * d, rel=1e-14)
+
+
+def test_cohesion_free_engine_does_not_load_or_compile_the_piece():
+    # the engine and the default contact model never import the elasto-plastic module, and the generated
+    # kernel text of a cohesion-free model is the same with and without it registered
+    import subprocess
+    import sys
+    code = ("import sys, dem.engine, dem.kernels\n"
+            "from dem.contact import ContactModel\n"
+            "from dem.contact.compose import pair_header\n"
+            "h0 = pair_header(ContactModel(rolling='cdt'))\n"
+            "assert 'dem.contact.normal_elastoplastic' not in sys.modules\n"
+            "import dem.contact.normal_elastoplastic\n"
+            "assert pair_header(ContactModel(rolling='cdt')) == h0 and 'elastoplastic' not in h0\n"
+            "assert 'elastoplastic' in pair_header(ContactModel(normal='elastoplastic', rolling='cdt'))\n")
+    subprocess.run([sys.executable, "-c", code], check=True)
