@@ -24,6 +24,9 @@ class FEMInputError(ValueError):
     """A FEM stage input is out of range."""
 
 
+RATE0_REL_MIN = 3e-2     # smallest ε̇_0 / ε̇_ref the scene adaptor passes on (see docs/fem-flow.md)
+
+
 @dataclass(frozen=True)
 class FEMSettings:
     """Everything the FEM stage needs (SI units)."""
@@ -39,6 +42,8 @@ class FEMSettings:
     ribbon_density_target: float = 0.6   # ribbon density the default uniform inlet speed aims at (mass balance)
     trace_offset: float = 0.005          # m, A and B from the seals
     fields_every: int = 6                # write the VTX fields every n steps (0: only the last)
+    alpha: float = 0.01                  # DPC transition parameter α (eq. 3.4, 3.5)
+    notes: tuple = ()                    # adaptor notes (e.g. a clipped regularisation), copied to metrics.json
 
     def __post_init__(self):
         from fem.flow import FlowSettings
@@ -82,12 +87,18 @@ def settings_from_scene(scene) -> FEMSettings:
     eff = scene.effects.fem
     v_roll = r.omega * r.diameter / 2
     rate_ref = v_roll / r.gap_fem
+    r0 = min(max(fs.strain_rate_reg / rate_ref, RATE0_REL_MIN), 1.0)
+    notes = ()
+    if r0 * rate_ref != fs.strain_rate_reg:
+        notes = (f"fem.strain_rate_reg = {fs.strain_rate_reg} 1/s raised to {r0 * rate_ref:.4g} 1/s "
+                 f"({r0:.3g} x the process rate {rate_ref:.4g} 1/s): the staggered Newton scheme is only measured "
+                 f"to converge down to {RATE0_REL_MIN} x the process rate",)
     flow = FlowSettings(omega_roll=r.omega, mu_roll=fs.roll_friction if eff.roll_friction == "coulomb" else 0.0,
                         mu_seal=fs.seal_friction if eff.seal_friction == "coulomb" else 0.0,
-                        rho_in=fs.inlet_density, rate0_rel=min(max(fs.strain_rate_reg / rate_ref, 3e-2), 1.0),
-                        rate0_start_rel=1.0, dt=period / fs.steps_per_period)
+                        rho_in=fs.inlet_density, rate0_rel=r0, rate0_start_rel=1.0, dt=period / fs.steps_per_period)
     return FEMSettings(geometry=geo, mesh=mp, flow=flow, period=period, t_end=fs.n_periods * period,
-                       uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset)
+                       uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset, alpha=fs.alpha,
+                       notes=notes)
 
 
 def uniform_inlet(speed: float):
@@ -141,7 +152,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
 
     comm = comm or MPI.COMM_WORLD
     mesh, ft = build_nip_mesh(st.geometry, st.mesh, comm)
-    flow = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(), inlet)
+    flow = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(st.alpha), inlet)
     feed = flow.check_feed(np.linspace(0.0, st.period, 8, endpoint=False))
     probe = NipProbe(flow, nx=st.n_x_out, na=st.n_angle_out)
     import fem.flow.outputs as fo
@@ -213,7 +224,9 @@ def _metrics(st, flow, res, feed) -> dict:
         "step_cuts": int(np.sum(res["cuts"])),
         "density_clipped_low": int(np.sum(res["clipped_low"])),
         "density_clipped_high": int(np.sum(res["clipped_high"])),
-        "solver_messages": list(res["messages"]),
+        "solver_messages": list(st.notes) + list(res["messages"]),
+        "rate0_1_s": float(flow.rate0_target), "velocity_degree": int(st.flow.degree_u),
+        "outlet": st.flow.outlet,
         "wall_time_march_s": float(res["wall_time"]),
     }
     mi, mo = m["mass_in_last_period"], m["mass_out_last_period"]

@@ -80,5 +80,5 @@ def table_from_material(alpha: float = 0.01) -> DPCTable:
     except ImportError:
         return table_from_csv(alpha)
     if hasattr(T, "dpc_breakpoints"):
-        return DPCTable(**T.dpc_breakpoints())
+        return DPCTable(**T.dpc_breakpoints(alpha))
     return table_from_csv(alpha)

@@ -1,0 +1,46 @@
+"""mpiexec -n 2 gives the same nip outputs as one rank (point values reduced over ranks, integrals all-reduced)."""
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+_SCRIPT = textwrap.dedent("""
+    import h5py, sys, numpy as np
+    from mpi4py import MPI
+    from fem.stage import FEMSettings, run_settings, periodic_inlet, _default_speed
+    from fem.flow import FlowSettings
+    from meshes.nip_mesh import NipGeometry, NipMeshParams
+    geo = NipGeometry(z_in=0.19)
+    st = FEMSettings(geometry=geo, mesh=NipMeshParams(n_z=6, n_y=2, n_x=3), flow=FlowSettings(dt=1.25 / 24),
+                     t_end=0.16, n_x_out=9, n_angle_out=11)
+    m = run_settings(st, periodic_inlet(_default_speed(st), 0.2, 1.25, geo.w_roll), outdir=sys.argv[1])
+    s = m["_series"]
+    if MPI.COMM_WORLD.rank == 0:
+        np.savez(sys.argv[1] + "/series.npz", **{k: v for k, v in s.items() if isinstance(v, np.ndarray)})
+""")
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_two_ranks_match_one(tmp_path):
+    script = tmp_path / "run.py"
+    script.write_text(_SCRIPT)
+    env = dict(os.environ, PYTHONPATH=os.getcwd())
+    mpiexec = os.path.join(os.path.dirname(sys.executable), "mpiexec")
+    out = {}
+    for n in (1, 2):
+        d = tmp_path / f"n{n}"
+        d.mkdir()
+        subprocess.run([mpiexec, "-n", str(n), sys.executable, str(script), str(d)], check=True, env=env,
+                       capture_output=True, timeout=600)
+        out[n] = np.load(d / "series.npz")
+        assert (d / "nip.h5").exists() and (d / "metrics.json").exists()
+    for k in out[1].files:
+        a, b = out[1][k], out[2][k]
+        scale = max(float(np.max(np.abs(a))), 1e-300)
+        assert np.max(np.abs(a - b)) <= 1e-7 * scale, k      # Newton tolerance level (measured 8e-10)
