@@ -117,6 +117,10 @@ class ElastoplasticPairs:
     phi: np.ndarray
     known: np.ndarray
 
+    def time_scale(self, radius, material, mats, wall_materials=()) -> float:
+        """:func:`time_scale` for these tables (lets dem.timestep use it without importing this module)."""
+        return time_scale(radius, material, mats, wall_materials)
+
 
 def _check_cohesion(where, k_p, k_e_max, k_c, phi):
     vals = dict(k_p=k_p, k_e_max=k_e_max, k_c=k_c, phi=phi)

@@ -64,6 +64,7 @@ def test_time_scale_uses_stiffest_branch_and_smallest_particle():
     m = 1500.0 * 4 / 3 * math.pi * 1e-9
     t = ep.time_scale(r, [0, 0], cm, wall_materials=[1])
     assert t == pytest.approx(min(ep.contact_time(4.0e3, m / 2), ep.contact_time(1.0e3, m)), rel=1e-12)
+    assert cm.elastoplastic.time_scale(r, [0, 0], cm, [1]) == t
 
 
 def test_linear_limit_is_plain_spring():
