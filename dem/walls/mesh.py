@@ -119,7 +119,8 @@ def mesh_contacts(W, m, px, py, pz, r, out_overlap, out_normal, out_key):
     nx, ny = W.grid_n[m, 0], W.grid_n[m, 1]
     base = W.grid_c0[m] + m
     r2 = r * r
-    tid = np.empty(MAX_TOUCH, np.int64)
+    ibuf = np.empty((3, MAX_TOUCH), np.int64)   # rows: triangle id, union-find parent, region's nearest member
+    tid = ibuf[0]
     tq = np.empty((MAX_TOUCH, 4), np.float64)
     nt = 0
     for k in range(k0, k1 + 1):
@@ -153,7 +154,9 @@ def mesh_contacts(W, m, px, py, pz, r, out_overlap, out_normal, out_key):
                     tq[slot, 3] = d2
     if nt == 0:
         return 0
-    parent = np.arange(nt)
+    parent = ibuf[1]
+    for a in range(nt):
+        parent[a] = a
     V = W.tri_v
     X = W.tri_x
     for a in range(nt):
@@ -184,7 +187,9 @@ def mesh_contacts(W, m, px, py, pz, r, out_overlap, out_normal, out_key):
                 if ra != rb:
                     parent[max(ra, rb)] = min(ra, rb)
     # nearest member of each region
-    best = np.full(nt, -1, np.int64)
+    best = ibuf[2]
+    for a in range(nt):
+        best[a] = -1
     for a in range(nt):
         ra = _find(parent, a)
         if best[ra] < 0 or tq[a, 3] < tq[best[ra], 3]:
