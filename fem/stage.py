@@ -154,9 +154,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     mesh, ft = build_nip_mesh(st.geometry, st.mesh, comm)
     flow = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(st.alpha), inlet)
     feed = flow.check_feed(np.linspace(0.0, st.period, 8, endpoint=False))
-    probe = NipProbe(flow, nx=st.n_x_out, na=st.n_angle_out)
-    import fem.flow.outputs as fo
-    probe.x_A = -0.5 * st.geometry.w_roll + st.trace_offset if st.trace_offset != fo.AB_OFFSET else probe.x_A
+    probe = NipProbe(flow, nx=st.n_x_out, na=st.n_angle_out, ab_offset=st.trace_offset)
     writers = _open_writers(flow, outdir) if outdir is not None else None
     k = [0]
 

@@ -35,7 +35,8 @@ def _first_crossing(theta_desc, s, level):
 
 
 class NipProbe:
-    def __init__(self, flow, nx: int = 21, na: int = 25, nip_slip_fraction: float = 0.05):
+    def __init__(self, flow, nx: int = 21, na: int = 25, nip_slip_fraction: float = 0.05,
+                 ab_offset: float = AB_OFFSET):
         import dolfinx
         import ufl
 
@@ -49,8 +50,8 @@ class NipProbe:
         self.theta_max = float(np.arcsin(min((geo.z_gap - z_lo) / R, 1.0)))
         self.roll_angle = np.linspace(0.0, self.theta_max, na)
         self.f_nip = nip_slip_fraction
-        self.x_A = -0.5 * geo.w_roll + AB_OFFSET
-        self.x_B = 0.5 * geo.w_roll - AB_OFFSET
+        self.x_A = -0.5 * geo.w_roll + ab_offset
+        self.x_B = 0.5 * geo.w_roll - ab_offset
         inset = 1e-4 * geo.gap
         th = np.clip(self.roll_angle, 1e-6 * self.theta_max, self.theta_max * (1 - 1e-5))
         pts = {}

@@ -389,8 +389,9 @@ class NipFlow:
             if not np.all(np.isfinite(r)):
                 raise FlowSolverError(f"relative density became non-finite at t = {self.t + h:.6g} s "
                                       f"(velocity max {np.max(np.abs(self.u.x.array)):.3g} m/s)")
-            nl = int(np.sum(r < s.rho_floor))
-            nh = int(np.sum(r > s.rho_ceiling))
+            n_own = self.Q.dofmap.index_map.size_local
+            nl = int(np.sum(r[:n_own] < s.rho_floor))
+            nh = int(np.sum(r[:n_own] > s.rho_ceiling))
             np.clip(r, s.rho_floor, s.rho_ceiling, out=r)
             self._update_coefficients()
             self._set_inlet(self.t + h)

@@ -58,3 +58,17 @@ def test_steady_uniform_cases():
 def test_periodic_inlet_period_in_nip():
     for c in verify.case_inlet_period_in_nip(True):
         _check(c)
+
+
+def test_settings_from_scene_maps_the_b050h_values():
+    from pipeline.scene import load_scene
+    from fem.stage import settings_from_scene
+    sc = load_scene("scenes/b050h_paper.yaml")
+    st = settings_from_scene(sc)
+    g = st.geometry
+    assert (g.d_roll, g.w_roll, g.gap, g.w_chamber) == (0.10, 0.038, 0.002, 0.06)
+    assert g.z_in == pytest.approx(sc.device.planes.z1) and g.z_gap == pytest.approx(sc.device.planes.z4)
+    assert st.flow.omega_roll == pytest.approx(6 * 2 * np.pi / 60)
+    assert st.flow.mu_roll == pytest.approx(0.4) and st.flow.rho_in == pytest.approx(0.30)
+    assert st.period == pytest.approx(1.25)
+    assert st.flow.dt == pytest.approx(st.period / sc.fem.steps_per_period)
