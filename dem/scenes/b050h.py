@@ -7,7 +7,8 @@ y = ±(R + δ/2) (R = d_R/2, δ = DEM gap). Lengths in m, angular velocities in 
 Parts (every number derived from ``scene.device``; nothing hard-coded but small clearances given in r_max):
 
 * casing: inner cylinder ρ = R_C over [0, z1], with a window where the hopper opens into it
-  (|x| < w_h/2, y > 0, z_h0 < z < z_h1) - a cylinder sector (``dem.scenes.window_cylinder``);
+  (|x| < w_h/2, y > 0, z_h0 < z < z_h1): there the casing is the sector φ ∈ [π − φ_a, 2π + φ_a] (φ from +x
+  towards +y, cos φ_a = w_h / 2R_C);
 * back wall: disc at z = 0; hopper walls: two side plates x = ±w_h/2 from the casing up to the hopper height
   and two end annuli (inner radius R_C) at z_h0 (if > 0) and z_h1, open top;
 * shaft ρ = R_S over [0, z1] with its tip disc at z1, and the helicoidal flight (pitch l_P, axial thickness t_sf,
@@ -42,8 +43,7 @@ class GeometryError(ValueError):
 @dataclass
 class Part:
     """One wall, as a ``dem.walls.WallSet.add_<kind>(**params)`` call (m; kind in cylinder, disc, annulus,
-    rectangle, roll, helicoid) or ``window_cylinder`` (dem.scenes.window_cylinder: params axis_point, axis_dir,
-    radius, z_min, z_max, phi_a, phi_b - the cylinder without the sector φ_a < φ < φ_b).
+    rectangle, roll, helicoid).
 
     ``role`` picks the motion: ``static``, ``screw`` (turns about +z through the axis at the geometry's signed
     ``omega_screw``), ``roll_upper`` / ``roll_lower`` (about +x through their centre at ∓ω_R), ``gate`` (active
@@ -203,9 +203,9 @@ def _parts(g: B050HGeometry) -> list[Part]:
     else:
         P.append(ann("back_wall", 0.0, 0.0, rho_hop))
     pa, pb = g.window_angles
-    P.append(Part("casing_window", "window_cylinder", dict(axis_point=o, axis_dir=Z, radius=g.R_C,
-                                                           z_min=g.hopper_z0, z_max=g.hopper_z1, phi_a=pa,
-                                                           phi_b=pb)))
+    P.append(Part("casing_window", "cylinder", dict(axis_point=o, axis_dir=Z, radius=g.R_C, z_min=g.hopper_z0,
+                                                    z_max=g.hopper_z1, inner=True, phi_range=(pb, pa + 2 * math.pi),
+                                                    u_dir=X)))
     P.append(ann("hopper_front", g.hopper_z1, g.R_C, rho_hop))
     P.append(cyl("casing", g.R_C, g.hopper_z1, g.z1, True))
     yb = g.hopper_y_bottom

@@ -2,9 +2,8 @@
 
 :func:`build_device_walls` turns the :class:`~dem.scenes.b050h.Part` list into walls: analytic shapes by default
 (``effects.dem.walls: analytic``), or every part triangulated and added as a triangle-mesh wall with the same
-motion (``mesh``). The casing window is a cylinder sector (:mod:`dem.scenes.window_cylinder`), which dem.walls has no
-analytic shape for: it is always a fine triangle mesh (edges <= r_max/2; the facet sagitta R (1 - cos(Δφ/2)) is
-below 1e-3 r_max for the B050H casing), checked against the exact sector distance in tests/dem_scene.
+motion (``mesh``). The casing under the hopper is a cylinder sector (``add_cylinder(..., phi_range=...)``), checked in
+tests/dem_scene against the independent sector distance of :mod:`dem.scenes.window_cylinder`.
 
 Motion (rad/s): the screw parts turn about +z, the rolls about +x; θ = 0 at t = 0. :class:`DeviceWalls` switches
 the phases in place (``set_omega`` keeps θ continuous): loading = screw at a fraction of ω_S, rolls still, gate on;
@@ -22,7 +21,6 @@ import dem.walls as W
 from dem.walls.layout import WallInputError
 
 from .b050h import B050HGeometry
-from .window_cylinder import triangulate_window
 
 __all__ = ["DeviceWalls", "build_device_walls", "part_triangles"]
 
@@ -44,8 +42,6 @@ def _min_distance(Wa, nw, t, x, skip):
 
 def part_triangles(part, resolution):
     """(vertices, faces) of one part at t = 0 (m)."""
-    if part.kind == "window_cylinder":
-        return triangulate_window(part.params, resolution)
     return W.triangulate(part.kind, part.params, resolution)
 
 
@@ -109,9 +105,6 @@ def build_device_walls(geom: B050HGeometry, *, mode: str = "analytic", material:
         kw = dict(material=material, rotation=rot, name=part.name)
         if mode == "mesh":
             V, F = part_triangles(part, res)
-            w = ws.add_mesh(V, F, **kw)
-        elif part.kind == "window_cylinder":
-            V, F = part_triangles(part, 0.5 * geom.r_max)
             w = ws.add_mesh(V, F, **kw)
         else:
             w = getattr(ws, f"add_{part.kind}")(**part.params, **kw)

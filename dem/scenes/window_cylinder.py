@@ -9,8 +9,8 @@ Wall frame (u, v, a) with φ measured from u towards v: the surface ρ = R, z0 <
   {φ_a, φ_b} closest in angle, q = (R, φ', clamp(z, z0, z1)).
 
 d = |p − q| (m), n = (p − q)/d (from the wall to the point); two-sided thin shell (the inward normal −e_ρ is used
-when the point lies exactly on the surface). dem.walls has no sector cylinder, so the scene runs this wall as a fine
-triangle mesh (:func:`triangulate_window`); :func:`window_closest` is the exact reference the mesh is tested against.
+when the point lies exactly on the surface). The scene runs this wall as dem.walls' cylinder sector
+(``add_cylinder(..., phi_range=...)``); :func:`window_closest` is the independent reference it is tested against.
 """
 from __future__ import annotations
 

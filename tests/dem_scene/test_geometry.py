@@ -84,17 +84,18 @@ def test_flight_flanks_push_downstream_and_rolls_move_with_the_flow_at_the_gap(t
     dw.set_loading(0.0, 0.25)
 
 
-def test_window_cylinder_mesh_matches_the_exact_sector_distance(tiny):
+def test_casing_sector_matches_an_independent_sector_distance(tiny):
     s, g, dw = tiny
     part = next(p for p in g.parts if p.name == "casing_window")
-    pa, pb = part.params["phi_a"], part.params["phi_b"]
+    pb, pa2 = part.params["phi_range"]
+    pa = pa2 - 2 * math.pi
     rng = np.random.default_rng(4)
     rm = g.r_max
     phi = rng.uniform(-math.pi, math.pi, 400)
     rho = g.R_C - rng.uniform(0.1, 0.95, 400) * rm
     z = rng.uniform(g.hopper_z0 + 0.002, g.hopper_z1 - 0.002, 400)
     P = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], 1)
-    sagitta = g.R_C * (1 - math.cos(0.5 * 0.5 * rm / g.R_C))
+    sagitta = 1e-12      # exact analytic sector in dem.walls
     n_in = 0
     for p in P:
         d_exact = window_closest(g.R_C, part.params["z_min"], part.params["z_max"], pa, pb, *p)[0]
@@ -127,3 +128,20 @@ def test_every_wall_triangulates_for_stl_and_mesh_runs(tiny):
     for p in g.parts:
         V, F = part_triangles(p, 2 * g.r_max)
         assert len(F) > 0 and np.all(np.isfinite(V))
+
+
+def test_top_up_fills_only_free_sites_of_the_box_and_respects_the_cap(tiny):
+    from dem.scenes.prefill import top_up
+    s, g, dw = tiny
+    rng = np.random.default_rng(5)
+    rm = s.particles.r_max
+    lo = np.array([-g.hopper_w / 2 + rm, g.hopper_h - 0.01, g.hopper_z0 + rm])
+    hi = np.array([g.hopper_w / 2 - rm, g.hopper_h - rm, g.hopper_z1 - rm])
+    x1, r1 = top_up(g, dw, lo, hi, np.zeros((0, 3)), s.particles.radius, s.particles.polydispersity, rng, 10**6, 0)
+    assert len(x1) > 10 and np.all((x1 >= lo) & (x1 <= hi))
+    x2, r2 = top_up(g, dw, lo, hi, x1, s.particles.radius, s.particles.polydispersity, rng, 10**6, 0)
+    if len(x2):
+        d, _ = cKDTree(x1).query(x2)
+        assert np.all(d > r2 + rm)
+    x3, _ = top_up(g, dw, lo, hi, np.zeros((0, 3)), s.particles.radius, s.particles.polydispersity, rng, 7, 0)
+    assert len(x3) == 7
