@@ -4,7 +4,8 @@ The press is the one the Numba engine builds (:func:`dem.scenes.b050h.b050h_geom
 (``dem.scenes.walls.part_triangles``, largest edge ``resolution``, default the mean particle radius) and written as
 an STL; LIGGGHTS walls are triangle meshes (one mesh wall fix), with the same motion (screw parts about +z at the
 signed ω_S, rolls about +x at ∓ω_R, right-hand rule); the loading gate is the primitive plane z = z4, switched off
-after loading (LIGGGHTS 3.8 allows only one mesh wall fix; inside the device the gap is the only free section at z4). Materials: particle atom type 1, wall type 2
+after loading (LIGGGHTS 3.8 allows only one mesh wall fix; inside the device the gap is the only free section at z4).
+Materials: particle atom type 1, wall type 2
 (scene ``particles``, ``walls``, ``contacts``); Hertz + tangential history + the scene's rolling model; gravity −y.
 
 Schedule (fixed in the deck, since LIGGGHTS cannot run the Numba stage's live steady-state test):
@@ -61,6 +62,16 @@ def _radius_classes(r_mean, poly):
     k = _RADIUS_CLASSES if poly > 0 else 1
     edges = np.linspace(r_mean * (1 - poly), r_mean * (1 + poly), k + 1)
     return 0.5 * (edges[1:] + edges[:-1]), np.full(k, 1.0 / k)
+
+
+def _rotate(deck, name, part, fraction):
+    """move/mesh rotate of a part at ``fraction`` of its signed ω about its axis (axis sign = sense of rotation)."""
+    om = fraction * part.omega
+    if om == 0:
+        deck.stop_motion(name)
+        return
+    ax = math.copysign(1.0, om) * np.asarray(part.rot_axis, float)
+    deck.set_rotation(name, tuple(map(float, part.rot_point)), tuple(map(float, ax)), 2 * math.pi / abs(om))
 
 
 def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_time: float | None = None,
@@ -126,8 +137,7 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
             continue
         deck.add_mesh_arrays(name, V, F, 2, deck_dir)
         if part.role == "screw" and f_load > 0:
-            ax = math.copysign(1.0, part.omega) * np.asarray(part.rot_axis, float)
-            deck.set_rotation(name, tuple(map(float, part.rot_point)), tuple(map(float, ax)), 2 * math.pi / (f_load * abs(part.omega)))
+            _rotate(deck, name, part, f_load)
     m = 1.05 * g.r_max
     ins_lo = (-g.hopper_w / 2 + m, g.hopper_h - 0.25 * (g.hopper_h - g.R_C), g.hopper_z0 + m)
     ins_hi = (g.hopper_w / 2 - m, g.hopper_h - m, g.hopper_z1 - m)
@@ -169,8 +179,7 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
         deck.remove_fix(gate)
     for name, (part, V, F) in meshes.items():
         if part.role == "screw" or part.role.startswith("roll"):
-            ax = math.copysign(1.0, part.omega) * np.asarray(part.rot_axis, float)
-            deck.set_rotation(name, tuple(map(float, part.rot_point)), tuple(map(float, ax)), 2 * math.pi / abs(part.omega))
+            _rotate(deck, name, part, 1.0)
     if scene.effects.dem.insertion:
         deck.add_insertion(ins_lo, ins_hi, radii=radii, weights=weights, density=sp.density,
                            rate=lm.insertion_rate, n_particles=max(1, int(lm.insertion_rate * (k_end - k_load)
@@ -183,7 +192,8 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
             "t_transient": k_load * out_dt, "t_gathering": k_gather * out_dt, "t_end": k_end * out_dt,
             "screw_period": T_S, "planes": list(map(float, g.planes)), "cg_planes": list(map(float, g.planes[:3])),
             "cg_half_width": float(scene.cg_width + sp.r_max), "z_out": float(g.z_out),
-            "particles_initial": int(len(x)) if lm.mode == "prefill" else 0, "meshes": sum(p.role != "gate" for p, _, _ in meshes.values()),
+            "particles_initial": int(len(x)) if lm.mode == "prefill" else 0,
+            "meshes": sum(p.role != "gate" for p, _, _ in meshes.values()),
             "triangles": int(sum(len(F) for p, _, F in meshes.values() if p.role != "gate")), "resolution": res}
     (deck_dir / "schedule.json").write_text(json.dumps(plan, indent=1))
     return plan
