@@ -552,6 +552,9 @@ def run_point(scene, settings: ConveyorSettings, settled: dict, *, epsilon: floa
     w0 = time.perf_counter()
     sim.run(settings.transient_time)
     t_g = sim.t
+    if log:
+        log(f"transient done: t = {t_g:.3g} s, n = {sim.n}, v_z mean = {sim.velocity[:, 2].mean():.3g} m/s, "
+            f"wall {time.perf_counter() - w0:.0f} s")
     L = g.L
     planes = g.z0 + (np.arange(scene.device.n_sections) + 0.5) * (L / scene.device.n_sections)
     tm = ThroughputMeter(planes, L)
@@ -732,7 +735,20 @@ def _atomic_write(path: Path, write):
     return path
 
 
+def _finite_or_none(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: _finite_or_none(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_finite_or_none(x) for x in v]
+    return v
+
+
 def write_json(path, data: dict):
+    """Atomic JSON; a non-finite float (e.g. h_R/h_L at h_L = 0) is written as null."""
+    data = _finite_or_none(data)
+
     def w(tmp):
         with open(tmp, "w") as f:
             json.dump(data, f, indent=1, sort_keys=True, allow_nan=False)
@@ -740,7 +756,10 @@ def write_json(path, data: dict):
 
 
 def write_settled(path, settled: dict):
-    return _atomic_write(Path(path), lambda tmp: np.savez(open(tmp, "wb"), **settled))
+    def w(tmp):
+        with open(tmp, "wb") as f:
+            np.savez(f, **settled)
+    return _atomic_write(Path(path), w)
 
 
 def read_settled(path) -> dict:
@@ -785,6 +804,13 @@ def main(argv=None) -> int:
     try:
         scene = load_scene(a.scene)
         st = settings_from_args(a)
+        eps = (epsilon_from_fill(a.fill) if a.fill is not None else
+               fill_from_epsilon(a.epsilon if a.epsilon is not None else scene.device.fill_level) * 2 - 1)
+        if a.omega_rpm is not None and not (math.isfinite(a.omega_rpm) and a.omega_rpm > 0):
+            raise ConveyorError(f"--omega-rpm = {a.omega_rpm!r}: must be > 0 rpm")
+        if a.mu_pc is not None and not (math.isfinite(a.mu_pc) and a.mu_pc >= 0):
+            raise ConveyorError(f"--mu-pc = {a.mu_pc!r}: must be >= 0")
+        conveyor_geometry(scene, st.n_pitches, shaft_radius=a.shaft_radius)      # validates the shaft radius
         out = Path(a.out)
         settled = None
         spath = Path(a.settled) if a.settled else out / "settled.npz"
@@ -799,8 +825,6 @@ def main(argv=None) -> int:
             write_settled(spath, settled)
         if a.settle_only:
             return 0
-        eps = (epsilon_from_fill(a.fill) if a.fill is not None else
-               float(a.epsilon if a.epsilon is not None else scene.device.fill_level))
         res = run_point(scene, st, settled, epsilon=eps, omega_rpm=a.omega_rpm, mu_pc=a.mu_pc, log=log)
         res["scene"] = str(a.scene)
         write_json(out / "point.json", res)

@@ -191,3 +191,21 @@ def test_settings_validation():
         C.ConveyorSettings(n_pitches=0).validate()
     with pytest.raises(C.ConveyorError, match="packing_fraction"):
         C.ConveyorSettings(packing_fraction=1.5).validate()
+
+
+def test_cli_rejects_bad_input_before_running(tmp_path, scenes_dir, capsys):
+    scene = str(scenes_dir / "conveyor_ch2.yaml")
+    assert C.main([scene, "--out", str(tmp_path), "--fill", "1.5"]) == 2
+    assert "fill" in capsys.readouterr().err
+    assert C.main([scene, "--out", str(tmp_path), "--fill", "0.5", "--shaft-radius", "0.02"]) == 2
+    assert "shaft_radius" in capsys.readouterr().err
+    assert C.main([scene, "--out", str(tmp_path), "--fill", "0.5", "--gather-time", "0.1"]) == 2
+    assert "gather_time" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())                         # nothing was settled or written
+
+
+def test_json_writer_is_atomic_and_maps_nan_to_null(tmp_path):
+    import json
+    p = C.write_json(tmp_path / "a" / "p.json", {"x": 1.0, "h_ratio": float("nan"), "l": [float("inf"), 2.0]})
+    assert json.loads(p.read_text()) == {"x": 1.0, "h_ratio": None, "l": [None, 2.0]}
+    assert [f.name for f in p.parent.iterdir()] == ["p.json"]
