@@ -625,18 +625,20 @@ SWEEPS = {
     # the thesis' study: 5 pitches, ε from 5 % to 100 % in 5 % steps, 10 s transient + 10 s of data
     "full": dict(settings=dict(n_pitches=5, settle_time=0.5, settle_rounds=4, transient_time=10.0,
                                gather_time=10.0),
-                 shaft=dict(shaft_radii=THESIS_SHAFTS, omegas=THESIS_OMEGAS, mu_pc=(0.25,),
-                            fills=tuple(round(0.05 * k, 2) for k in range(1, 21))),
-                 friction=dict(shaft_radii=(0.0095,), omegas=(48.0,), mu_pc=THESIS_MU_PC,
-                               fills=tuple(round(0.05 * k, 2) for k in range(1, 21)))),
-    # sized for about an hour on 2 cores at ~1 µs per particle-step: one pitch, short transient and gathering,
-    # coarse fill steps concentrated around the shaft top (ε = ρ_S, fill 0.69 .. 0.80)
+                 studies=[dict(shaft_radii=THESIS_SHAFTS, omegas=THESIS_OMEGAS, mu_pc=(0.25,),
+                               fills=tuple(round(0.05 * k, 2) for k in range(1, 21))),
+                          dict(shaft_radii=(0.0095,), omegas=(48.0,), mu_pc=THESIS_MU_PC,
+                               fills=tuple(round(0.05 * k, 2) for k in range(1, 21)))]),
+    # about an hour on 2 cores (measured cost ~0.65 µs CPU per particle-step with the screw turning, on a loaded
+    # machine): one pitch, 0.6 s transient + 1 s of data, ε steps around the shaft tops (ρ_S = 0.38..0.59 is
+    # fill 0.69..0.79), all shafts at 48 rpm, a second speed at three fills for the ω collapse, two frictions
     "quick": dict(settings=dict(n_pitches=1, settle_time=0.25, settle_rounds=3, transient_time=0.6,
                                 gather_time=1.0),
-                  shaft=dict(shaft_radii=THESIS_SHAFTS, omegas=(34.3, 48.0), mu_pc=(0.25,),
-                             fills=(0.3, 0.6, 0.7, 0.8, 0.9, 1.0)),
-                  friction=dict(shaft_radii=(0.0095,), omegas=(48.0,), mu_pc=(0.15, 0.55),
-                                fills=(0.3, 0.6, 0.8, 1.0))),
+                  studies=[dict(shaft_radii=THESIS_SHAFTS, omegas=(48.0,), mu_pc=(0.25,),
+                                fills=(0.3, 0.6, 0.7, 0.8, 0.9, 1.0)),
+                           dict(shaft_radii=THESIS_SHAFTS, omegas=(34.3,), mu_pc=(0.25,), fills=(0.3, 0.7, 0.9)),
+                           dict(shaft_radii=(0.0095,), omegas=(48.0,), mu_pc=(0.15, 0.55),
+                                fills=(0.3, 0.6, 0.8, 1.0))]),
 }
 
 
@@ -649,8 +651,7 @@ def sweep_points(name: str) -> list[dict]:
     if name not in SWEEPS:
         raise ConveyorError(f"sweep = {name!r}: allowed {sorted(SWEEPS)}")
     seen, out = set(), []
-    for study in ("shaft", "friction"):
-        d = SWEEPS[name][study]
+    for d in SWEEPS[name]["studies"]:
         for rs in d["shaft_radii"]:
             for mu in d["mu_pc"]:
                 for w in d["omegas"]:
