@@ -1,23 +1,30 @@
-# The B050H press at a fidelity that runs in minutes on two cores: the default scene (`make demo`).
-# Same screw cross-section, chamber, rolls and materials as b050h_paper.yaml; each cheaper choice is named here.
+# The B050H press at a fidelity meant to run the DEM stage in about ten minutes on two cores: the default scene
+# (`make demo`). Tuned by the B050H-scene engineer (dem/scenes); each cheaper choice is named in `description`.
 name: b050h_quick
 fidelity: quick
 description: >
-  Quick variant of b050h_paper. Cheaper choices: (1) a 3-pitch screw (5.85 cm instead of 15 cm) and a short
-  hopper, so fewer particles are in the barrel, with the monitoring planes moved with the screw tip;
-  (2) Young's modulus 1e7 Pa instead of 1e10 Pa (softened particles, common DEM practice) allowing a 20x larger
-  time step - the accuracy cost of softening is measured in docs/accuracy-cost.md; (3) a geometric pre-fill of
-  the device instead of pouring; (4) 2 screw periods of data instead of 5; (5) a coarse FEM mesh.
+  Quick variant of b050h_paper. Cheaper choices, each with its reason: (1) a 3-pitch screw (5.85 cm instead of
+  15 cm) under a 3 cm hopper, with the monitoring planes kept at Table 3.3's offsets from the screw tip, so fewer
+  particles sit in the barrel; (2) particles of r = 1.5 mm instead of 0.9 mm, ~4.6 times fewer for the same volume,
+  which needs the casing widened to R_C = 2.15 cm (blade-casing clearance 4 mm > 2 r_max = 3.3 mm; the thesis chose
+  its r_P the same way, as the largest that passes its 2 mm clearance) and the DEM gap scaled with r_P as in
+  Table 3.2 (4 r_P = 6 mm), which moves the roll axes to keep z2 - z1 = 1.5 cm; (3) Young's modulus 1e6 Pa instead
+  of 1e10 Pa (softened particles, common DEM practice): dt = 4e-5 s passes the time-step guard (0.2 t_Rayleigh =
+  5.8e-5 s and 0.1 t_Hertz = 4.6e-5 s at 1 m/s for r_min = 1.35 mm) instead of 1e-6 s; the price is overlaps of
+  up to ~0.1 r under the screw (max_overlap 0.15; measured values in metrics.json); (4) a geometric pre-fill and
+  0.2 s of settling instead of pouring at 7500 1/s; (5) a steady-state window of one screw period, threshold 0.10,
+  at most 3 s of transient, and 2 screw periods of data instead of 5; (6) a CG square of 4.5 cm so that eq. 3.10
+  holds with Δ = 2.5 r_P = 3.75 mm; (7) a coarse FEM mesh.
 seed: 12345
 device:
   kind: b050h
   screw: {length: 0.0585, pitch: 0.0195, flight_thickness: 0.005, blade_radius: 0.0175, shaft_radius: 0.0095,
-          casing_radius: 0.0195, omega_rpm: 48.0, rotation: clockwise}
+          casing_radius: 0.0215, omega_rpm: 48.0, rotation: clockwise}
   chamber: {width: 0.06, taper_length: 0.015}
-  rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.0036, gap_fem: 0.002, omega_rpm: 6.0}
-  hopper: {z_start: 0.0, length: 0.03, width: 0.035, height: 0.04}
-  planes: {z0: 0.0285, z1: 0.0585, z2: 0.0735, z3: 0.096, z4: 0.1185}   # Table 3.3 offsets from the screw tip
-particles: {density: 1560.0, radius: 0.0009, polydispersity: 0.10, youngs_modulus: 1.0e7, poisson: 0.30}
+  rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.006, gap_fem: 0.002, omega_rpm: 6.0}
+  hopper: {z_start: 0.0, length: 0.03, width: 0.035, height: 0.045}
+  planes: {z0: 0.0285, z1: 0.0585, z2: 0.0741, z3: 0.0963, z4: 0.1185}   # z2: rolls meet the chamber walls
+particles: {density: 1560.0, radius: 0.0015, polydispersity: 0.10, youngs_modulus: 1.0e6, poisson: 0.30}
 walls: {youngs_modulus: 1.8e11, poisson: 0.30}
 contacts:
   particle_particle: {restitution: 0.83, friction: 0.53, rolling_friction: 0.25}
@@ -26,15 +33,16 @@ effects:
   dem: {rolling_friction: cdt, cohesion: none, walls: analytic, periodic: false, insertion: true, rolls: true}
   fem: {roll_friction: coulomb, seal_friction: coulomb, inlet: cg}
 dem:
-  dt: 2.0e-5
+  dt: 4.0e-5
+  max_overlap: 0.15
   output_interval: 0.01
   full_snapshot_interval: 0.25
   gathering_periods: 2
   loading: {mode: prefill, insertion_rate: 7500.0, screw_speed_fraction: 0.25, target_particles: 40000,
-            max_time: 2.0}
-  steady: {threshold: 0.10, window_periods: 1.0, max_transient_time: 5.0}
+            max_time: 0.2}
+  steady: {threshold: 0.10, window_periods: 1.0, max_transient_time: 3.0}
 cg:
-  grid: {size: 0.05, nx: 39, ny: 25}
+  grid: {size: 0.045, nx: 39, ny: 25}
   width_factor: 2.5
   n_periods: 2
 fem:

@@ -1,0 +1,398 @@
+"""The B050H run: loading, transient, steady state, data gathering (thesis 3.2.3 and 3.3), with its monitors.
+
+Phases (labels of ``pipeline.contracts.throughput.PHASES``):
+
+0. loading - ``pour``: particles inserted in a box at the top of the hopper at ``insertion_rate``, screw at
+   ``screw_speed_fraction`` ω_S, rolls still, gate closed, until ``target_particles`` are in the device or
+   ``max_time``; ``prefill``: barrel, chamber and half the hopper filled geometrically
+   (:mod:`dem.scenes.prefill`), then settled with the same wall motion for ``max_time``.
+1. transient - gate off, ω_S and ω_R, hopper kept full (top-up of every free site of the insertion box, at most
+   ``insertion_rate`` per second).
+2. steady - from the moment :class:`~dem.scenes.monitors.SteadyStateDetector` holds until the flight is back at its
+   reference angle (θ ≡ 0 mod 2π), so that the gathering's phase t* = t − t_gather mod T_S is the screw angle.
+   If the criterion does not hold within ``max_transient_time`` the run says so (``steady_reached: false``) and
+   gathers anyway.
+3. gathering - ``gathering_periods`` screw periods; ``plane`` snapshots at every output interval.
+
+With ``ROLLCOMP_DEM_WALL_BUDGET`` (s) set, a run that exceeds that wall time stops at the next output interval
+(``status: stopped``) and writes what it has.
+
+Every output interval Δt (s): top-up, outlet removal (centres past z_out), leak check (a centre outside the device's
+free volume is removed and counted as lost: it crossed a wall), crossing count per plane, particle count and mass,
+kinetic energy, the largest particle–particle and particle–wall overlaps since the last output (read from the
+engine's per-step overlap buffers every ``overlap_every`` steps), wall time. ``plane`` snapshots hold the particles
+with |z − z_p| < Δ + r_max for the planes z0, z1, z2 (CG support of the inlet fields at z1 and of the
+fig. 3.10 diagnostics at z0 and z2); ``full`` snapshots the whole system every ``full_snapshot_interval``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from dem.engine import Callback, DemSetup, Particles, Simulation, SimulationError
+from dem.contact import ContactModel
+from dem.materials import Material, MaterialTable
+
+from .b050h import B050HGeometry, b050h_geometry, inside_device
+from .monitors import CrossingCounter, SteadyStateDetector
+from .prefill import prefill, top_up
+from .walls import DeviceWalls, build_device_walls
+
+__all__ = ["B050HRun", "materials_of", "PHASE_CODES"]
+
+PHASE_CODES = {"loading": 0, "transient": 1, "steady": 2, "gathering": 3}
+
+
+def materials_of(scene) -> MaterialTable:
+    """Particle material 0 and wall material 1 with the scene's pair laws (Table 3.2)."""
+    p, w, c = scene.particles, scene.walls, scene.contacts
+    mt = MaterialTable()
+    mt.add(Material("particle", p.youngs_modulus, p.poisson, p.density))
+    mt.add(Material("wall", w.youngs_modulus, w.poisson, 7800.0))
+    pp, pw = c.particle_particle, c.particle_wall
+    mt.set_pair(0, 0, restitution=pp.restitution, mu_slide=pp.friction, mu_roll=pp.rolling_friction)
+    mt.set_pair(0, 1, restitution=pw.restitution, mu_slide=pw.friction, mu_roll=pw.rolling_friction)
+    mt.set_pair(1, 1, restitution=pw.restitution, mu_slide=pw.friction, mu_roll=pw.rolling_friction)
+    return mt
+
+
+@dataclass
+class Series:
+    times: list = field(default_factory=list)
+    rate: list = field(default_factory=list)
+    phase: list = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+
+    def add(self, t, rate, phase, **kw):
+        self.times.append(t)
+        self.rate.append(rate)
+        self.phase.append(phase)
+        for k, v in kw.items():
+            self.extra.setdefault(k, []).append(v)
+
+
+class B050HRun:
+    """One DEM run of the B050H scene; :meth:`run` writes particles.h5, throughput.h5, metrics.json in outdir."""
+
+    def __init__(self, scene, outdir, *, progress: bool | None = False, log=print, overlap_every: int = 25):
+        self.scene = scene
+        self.outdir = Path(outdir)
+        self.log = log
+        self.progress = progress
+        self.overlap_every = int(overlap_every)
+        self.geom: B050HGeometry = b050h_geometry(scene)
+        self.walls: DeviceWalls = build_device_walls(self.geom, mode=scene.effects.dem.walls)
+        self.rng = np.random.default_rng(scene.seed)
+        g = self.geom
+        r = scene.particles
+        self.r_mean, self.poly, self.r_max = r.radius, r.polydispersity, r.r_max
+        d = scene.dem
+        self.dt = d.dt
+        self.T_S = scene.device.screw.period
+        self.out_dt = d.output_interval
+        self.steps_per_out = max(1, int(round(self.out_dt / self.dt)))
+        self.out_dt = self.steps_per_out * self.dt
+        self.planes = np.array(g.planes, float)
+        self.cg_planes = self.planes[:3]
+        self.cg_half = scene.cg_width + self.r_max
+        # insertion box: top quarter of the hopper, one r_max from its walls
+        m = 1.05 * self.r_max
+        self.ins_lo = np.array([-g.hopper_w / 2 + m, g.hopper_h - 0.25 * (g.hopper_h - g.R_C), g.hopper_z0 + m])
+        self.ins_hi = np.array([g.hopper_w / 2 - m, g.hopper_h - m, g.hopper_z1 - m])
+        self.counter = CrossingCounter(self.planes)
+        self.series = Series()
+        self.events: list[dict] = []
+        self.n_inserted = 0
+        self.n_removed = 0
+        self.n_lost = 0
+        self.n_spilled = 0
+        self.m_inserted = 0.0
+        self.m_removed = 0.0
+        self.mass_mismatch = 0
+        self._ov = np.zeros(2)
+        self.max_ov = np.zeros(2)
+        wb = os.environ.get("ROLLCOMP_DEM_WALL_BUDGET")   # s of wall time; stop cleanly and write what we have
+        self.wall_budget = float(wb) if wb else None
+
+    # ---------------------------------------------------------------- set-up
+    def _contact(self) -> ContactModel:
+        return ContactModel(rolling=self.scene.effects.dem.rolling_friction)
+
+    def _initial(self):
+        lm = self.scene.dem.loading
+        if lm.mode == "prefill":
+            x, r = prefill(self.geom, self.walls, self.r_mean, self.poly, self.rng)
+            if len(x) > lm.target_particles:
+                keep = np.sort(np.argsort(x[:, 1] + 1e-3 * self.rng.random(len(x)))[:lm.target_particles])
+                x, r = x[keep], r[keep]   # drop the highest ones (hopper top) to honour target_particles
+        else:
+            x, r = top_up(self.geom, self.walls, self.ins_lo, self.ins_hi, np.zeros((0, 3)), self.r_mean,
+                          self.poly, self.rng, max(1, int(lm.insertion_rate * self.out_dt)), 0.0)
+        if len(x) == 0:
+            raise ValueError("dem.loading: no particle fits in the device (check the particle radius against the "
+                             "hopper and chamber sizes)")
+        return x, r
+
+    def _setup(self, x, r) -> DemSetup:
+        d = self.scene.dem
+        if d.threads:
+            threads = d.threads
+        else:   # all available cores: Numba's thread count (NUMBA_NUM_THREADS, default the CPU count)
+            import numba  # noqa: PLC0415
+            threads = int(numba.config.NUMBA_NUM_THREADS) or (os.cpu_count() or 1)
+        g = self.geom
+        v_max = max(1.0, 2 * abs(g.omega_screw) * g.R_B, 2 * g.omega_roll * g.R)   # m/s, impact speed bound
+        return DemSetup(materials=materials_of(self.scene), dt=self.dt,
+                        particles=Particles(position=x, radius=r, material=0), contact=self._contact(),
+                        gravity=(0.0, -self.scene.gravity, 0.0), walls=self.walls.arrays,
+                        skin=d.skin * self.r_mean, threads=int(threads), seed=self.scene.seed, v_max=v_max,
+                        dt_override=d.dt_override, max_overlap=d.max_overlap, progress=self.progress)
+
+    # ---------------------------------------------------------------- helpers
+    def _event(self, name, t, **kw):
+        e = {"event": name, "t": float(t), **kw}
+        self.events.append(e)
+        self.log(f"dem[{self.scene.name}]: t = {t:.4f} s: {name}" + (f" {kw}" if kw else ""))
+
+    def _overlap_cb(self, sim):
+        ob = sim.ovbuf
+        if ob.size:
+            self._ov[0] = max(self._ov[0], float(ob[0].max()))
+            self._ov[1] = max(self._ov[1], float(ob[1].max()))
+
+    def _insert(self, sim, x, r):
+        if len(x) == 0:
+            return
+        ids = sim.add_particles(x, r, 0)
+        self.counter.insert(ids, x[:, 2], r)
+        self.n_inserted += len(ids)
+        self.m_inserted += float(sim.mass[-len(ids):].sum())
+
+    def _remove(self, sim, mask, lost=False):
+        if not mask.any():
+            return 0
+        self.counter.remove(sim.ids[mask], sim.position[mask, 2])
+        k = int(mask.sum())
+        self.m_removed += float(sim.mass[mask].sum())
+        sim.remove_particles(mask)
+        self.n_removed += k
+        if lost:
+            self.n_lost += k
+        return k
+
+    def _screw_theta(self, t):
+        from dem.walls.motion import theta_omega  # noqa: PLC0415
+        return theta_omega(self.walls.arrays, self.walls.walls_with("screw")[0], t)
+
+    def _next_alignment(self, t):
+        """First time >= t when the screw angle θ is a multiple of 2π (screw at its operational speed)."""
+        th, om = self._screw_theta(t)
+        if om == 0:
+            return t
+        n = th / (2 * math.pi)
+        target = (math.ceil(n - 1e-9) if om > 0 else math.floor(n + 1e-9)) * 2 * math.pi
+        return t + max(0.0, (target - th) / om)
+
+    # ---------------------------------------------------------------- run
+    def run(self) -> dict:
+        from pipeline.contracts.particles import ParticlesWriter  # noqa: PLC0415
+        from pipeline.contracts.throughput import write_throughput  # noqa: PLC0415
+
+        sc, d, g = self.scene, self.scene.dem, self.geom
+        wall0 = time.perf_counter()
+        self.outdir.mkdir(parents=True, exist_ok=True)
+        x, r = self._initial()
+        self.walls.set_loading(0.0, d.loading.screw_speed_fraction)
+        sim = Simulation(self._setup(x, r))
+        self.counter.insert(sim.ids, sim.position[:, 2], sim.radius)
+        self.n_inserted = sim.n
+        self.m_inserted = float(sim.mass.sum())
+        self.sim = sim
+        self._event("loading", 0.0, mode=d.loading.mode, particles=sim.n)
+        cbs = [Callback(self.overlap_every, self._overlap_cb)]
+        writer = ParticlesWriter(self.outdir / "particles.h5", scene_text=sc.source_text,
+                                 attrs={"scene": sc.name, "cg_planes": self.cg_planes.tolist(),
+                                        "cg_half_width": self.cg_half, "dt": self.dt})
+        phase = "loading"
+        t_transient = t_steady = t_gather = t_end = None
+        steady_reached = False
+        detector = None
+        next_full = 0.0
+        n_plane_sum = 0
+        n_all_sum = 0
+        n_plane_snaps = 0
+        status, error = "ok", None
+        insert_per_out = int(math.ceil(d.loading.insertion_rate * self.out_dt))
+        try:
+            while True:
+                t_next = sim.t + self.out_dt
+                self._ov[:] = 0.0
+                sim.run(t_next, callbacks=cbs, progress=self.progress)
+                self._overlap_cb(sim)
+                t = sim.t
+                # --- exchange: outlet, leaks, top-up
+                out = sim.position[:, 2] > g.z_out
+                self._remove(sim, out)
+                xs = sim.position
+                leak = ~inside_device(g, xs) & ~(xs[:, 2] > g.z_out)
+                spill = leak & (xs[:, 1] >= g.hopper_h) & (np.abs(xs[:, 0]) < g.hopper_w / 2) \
+                    & (xs[:, 2] > g.hopper_z0) & (xs[:, 2] < g.hopper_z1)
+                if spill.any():
+                    self.n_spilled += int(spill.sum())
+                    self._remove(sim, spill)
+                    leak = ~inside_device(g, sim.position) & ~(sim.position[:, 2] > g.z_out)
+                if leak.any():
+                    i = int(np.flatnonzero(leak)[0])
+                    self._event("leak", t, n=int(leak.sum()), id=int(sim.ids[i]),
+                                position=sim.position[i].tolist())
+                    self._remove(sim, leak, lost=True)
+                if phase != "loading" or d.loading.mode == "pour":
+                    if phase == "loading" and sim.n >= d.loading.target_particles:
+                        pass
+                    else:
+                        xi, ri = top_up(g, self.walls, self.ins_lo, self.ins_hi, sim.position, self.r_mean,
+                                        self.poly, self.rng, insert_per_out, t)
+                        self._insert(sim, xi, ri)
+                # --- monitors
+                crossed = self.counter.sample(sim.ids, sim.position[:, 2])
+                rate = crossed / self.out_dt
+                if sim.n != self.n_inserted - self.n_removed:
+                    self.mass_mismatch += 1
+                self.max_ov = np.maximum(self.max_ov, self._ov)
+                self.series.add(t, rate, PHASE_CODES[phase], particle_count=sim.n, inserted=self.n_inserted,
+                                removed=self.n_removed, lost=self.n_lost, mass_present=float(sim.mass.sum()),
+                                mass_inserted=self.m_inserted, mass_removed=self.m_removed,
+                                kinetic_energy=sim.kinetic_energy(), max_overlap_pp=self._ov[0],
+                                max_overlap_pw=self._ov[1], wall_time=time.perf_counter() - wall0)
+                # --- output
+                if t >= next_full - 0.5 * self.dt:
+                    self._snapshot(writer, sim, t, None, "full")
+                    next_full += d.full_snapshot_interval
+                if phase == "gathering":
+                    k = self._snapshot(writer, sim, t, self._plane_mask(sim), "plane")
+                    n_plane_sum += k
+                    n_all_sum += sim.n
+                    n_plane_snaps += 1
+                # --- phase logic
+                if phase == "loading":
+                    done = t >= d.loading.max_time - 0.5 * self.dt
+                    if d.loading.mode == "pour" and sim.n >= d.loading.target_particles:
+                        done = True
+                    if done:
+                        phase, t_transient = "transient", t
+                        self.walls.set_operational(t)
+                        detector = SteadyStateDetector(self.T_S, d.steady.window_periods * self.T_S,
+                                                       d.steady.threshold, t)
+                        self._event("transient", t, particles=sim.n)
+                elif phase == "transient":
+                    if detector.add(t, rate):
+                        steady_reached = True
+                        phase, t_steady = "steady", t
+                        t_gather = self._next_alignment(t)
+                        self._event("steady", t, sigma=detector.last_sigma.tolist(),
+                                    gathering_from=t_gather)
+                    elif t - t_transient >= d.steady.max_transient_time - 0.5 * self.dt:
+                        phase, t_steady = "steady", t
+                        t_gather = self._next_alignment(t)
+                        self._event("steady_not_reached", t, sigma=None if detector.last_sigma is None else
+                                    detector.last_sigma.tolist(), gathering_from=t_gather)
+                    if phase == "steady" and t_gather - t < 0.5 * self.out_dt:
+                        phase = "gathering"
+                        t_gather = t
+                        t_end = t_gather + d.gathering_periods * self.T_S
+                        self._event("gathering", t, until=t_end)
+                elif phase == "steady":
+                    if t_gather - t < 0.5 * self.out_dt:
+                        phase = "gathering"
+                        t_gather = t
+                        t_end = t_gather + d.gathering_periods * self.T_S
+                        self._event("gathering", t, until=t_end)
+                elif phase == "gathering":
+                    if t >= t_end - 0.5 * self.out_dt:
+                        self._event("end", t)
+                        break
+                if self.wall_budget is not None and time.perf_counter() - wall0 > self.wall_budget:
+                    status = "stopped"
+                    self._event("stopped_wall_budget", t, phase=phase, budget_s=self.wall_budget)
+                    break
+        except SimulationError as exc:
+            status, error = "failed", str(exc)
+            self._event("failed", sim.t, cause=str(exc))
+        finally:
+            writer.close()
+            S = self.series
+            extra = {k: np.asarray(v, float) for k, v in S.extra.items()}
+            write_throughput(self.outdir / "throughput.h5", plane_z=self.planes,
+                             times=np.asarray(S.times, float),
+                             volume_rate=np.asarray(S.rate, float).reshape(len(S.times), len(self.planes)),
+                             scene_text=sc.source_text, extra=extra, phase=np.asarray(S.phase, np.int8),
+                             plane_names=["z0", "z1", "z2", "z3", "z4"][:len(self.planes)],
+                             attrs={"scene": sc.name, "period": self.T_S})
+        metrics = self._metrics(status, error, steady_reached, t_transient, t_steady, t_gather, t_end,
+                                n_plane_sum, n_all_sum, n_plane_snaps, time.perf_counter() - wall0)
+        _write_json_atomic(self.outdir / "metrics.json", metrics)
+        if status == "failed":
+            raise SimulationError(error)
+        return metrics
+
+    def _plane_mask(self, sim):
+        z = sim.position[:, 2]
+        return np.any(np.abs(z[:, None] - self.cg_planes[None, :]) < self.cg_half, axis=1)
+
+    def _snapshot(self, writer, sim, t, mask, group):
+        if mask is None:
+            mask = slice(None)
+        ids = sim.ids[mask]
+        writer.add_snapshot(t, ids=ids, position=sim.position[mask], velocity=sim.velocity[mask],
+                            omega=sim.omega[mask], radius=sim.radius[mask], mass=sim.mass[mask], group=group)
+        return len(ids)
+
+    def _metrics(self, status, error, steady_reached, t_tr, t_st, t_ga, t_end, n_plane, n_all, n_snap, wall):
+        S = self.series
+        T = np.asarray(S.times)
+        R = np.asarray(S.rate).reshape(len(T), len(self.planes)) if len(T) else np.zeros((0, len(self.planes)))
+        ph = np.asarray(S.phase)
+        gat = ph == PHASE_CODES["gathering"]
+        mean_rate = R[gat].mean(0).tolist() if gat.any() else None
+        cont = None
+        if gat.any():
+            mr = R[gat].mean(0)[:4]
+            ref = mr.mean()
+            cont = float(np.max(np.abs(mr - ref)) / abs(ref)) if ref != 0 else None
+        sim = self.sim
+        vz_inlet = None
+        sel = np.abs(sim.position[:, 2] - self.geom.z1) < self.cg_half
+        if sel.any():
+            vz_inlet = float(np.average(sim.velocity[sel, 2], weights=sim.mass[sel]))
+        steps = int(sim.step)
+        return {
+            "status": status, "error": error, "scene": self.scene.name, "fidelity": self.scene.fidelity,
+            "engine": "numba", "dt": self.dt, "t_end": float(sim.t), "steps": steps,
+            "wall_time_s": wall, "particle_steps_per_s": float(np.mean(S.extra.get("particle_count", [0]))) * steps
+            / wall if wall > 0 else None,
+            "phases": self.events, "t_transient": t_tr, "t_steady": t_st, "t_gathering": t_ga,
+            "t_gathering_end": t_end, "steady_reached": bool(steady_reached),
+            "steady_time_after_transient": (t_st - t_tr) if (steady_reached and t_tr is not None) else None,
+            "particles_final": int(sim.n), "inserted": self.n_inserted, "removed": self.n_removed,
+            "lost": self.n_lost, "spilled": self.n_spilled, "mass_inserted": self.m_inserted, "mass_removed": self.m_removed,
+            "mass_present": float(sim.mass.sum()), "bookkeeping_mismatches": self.mass_mismatch,
+            "max_overlap_pp_frac": float(self.max_ov[0]), "max_overlap_pw_frac": float(self.max_ov[1]),
+            "plane_z": self.planes.tolist(), "mean_volume_rate_gathering": mean_rate,
+            "continuity_rel_spread_z0_z3": cont, "mean_vz_inlet_final": vz_inlet,
+            "plane_snapshot_fraction": (n_plane / n_all) if n_all else None, "plane_snapshots": n_snap,
+            "cg_planes": self.cg_planes.tolist(), "cg_half_width": self.cg_half,
+            "screw_period": self.T_S, "output_interval": self.out_dt,
+        }
+
+
+def _write_json_atomic(path, obj):
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_text(json.dumps(obj, indent=2, default=float) + "\n")
+    os.replace(tmp, path)
