@@ -251,7 +251,7 @@ def fig3_6(scene, root, out) -> None:
     ax.set_ylim(1e-3, 10)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("Σ(V̇(z;t)) (-)")
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7, ncol=2, loc="lower left")
     ax.set_title(f"Fig. 3.6: relative deviation of the throughput (one-period mean) - {_caption(scene)}",
                  fontsize=9)
     fig.tight_layout()
