@@ -10,8 +10,9 @@ description: >
   its r_P the same way, as the largest that passes its 2 mm clearance) and the DEM gap scaled with r_P as in
   Table 3.2 (4 r_P = 6 mm), which moves the roll axes to keep z2 - z1 = 1.5 cm; (3) Young's modulus 1e6 Pa instead
   of 1e10 Pa (softened particles, common DEM practice): dt = 4e-5 s passes the time-step guard (0.2 t_Rayleigh =
-  5.8e-5 s and 0.1 t_Hertz = 4.6e-5 s at 1 m/s for r_min = 1.35 mm) instead of 1e-6 s; the price is overlaps of
-  up to ~0.1 r under the screw (max_overlap 0.15; measured values in metrics.json); (4) a geometric pre-fill and
+  5.8e-5 s and 0.1 t_Hertz = 4.6e-5 s at 1 m/s for r_min = 1.35 mm) instead of 1e-6 s; the price is overlaps above
+  0.15 r where the flight's end face sweeps the bed at the back wall (max_overlap 0.3; measured maxima in
+  metrics.json); (4) a geometric pre-fill and
   0.2 s of settling instead of pouring at 7500 1/s; (5) a steady-state window of one screw period, threshold 0.10,
   at most 3 s of transient, and 2 screw periods of data instead of 5; (6) a CG square of 4.5 cm so that eq. 3.10
   holds with Δ = 2.5 r_P = 3.75 mm; (7) a coarse FEM mesh.
@@ -34,7 +35,7 @@ effects:
   fem: {roll_friction: coulomb, seal_friction: coulomb, inlet: cg}
 dem:
   dt: 4.0e-5
-  max_overlap: 0.15
+  max_overlap: 0.3
   output_interval: 0.01
   full_snapshot_interval: 0.25
   gathering_periods: 2
