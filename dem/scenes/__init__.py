@@ -6,3 +6,5 @@
 * :mod:`dem.scenes.monitors` - plane-crossing volume throughput, steady-state detector, overlap watch;
 * :mod:`dem.scenes.phases` - the loading / transient / steady / gathering driver.
 """
+
+__all__ = ["b050h", "walls", "prefill", "monitors", "phases", "window_cylinder"]

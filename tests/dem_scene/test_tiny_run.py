@@ -124,3 +124,19 @@ def test_liggghts_engine_without_scene_runner_is_refused(tmp_path):
         pytest.skip("dem.liggghts provides a scene runner")
     with pytest.raises(StageError, match="not built yet"):
         run(scene, tmp_path, engine="liggghts")
+
+
+def test_a_run_without_steady_state_says_so_and_still_writes_everything(tmp_path):
+    scene = load_scene(ROOT / "scenes" / "tiny.yaml")
+    scene.device.screw.omega_rpm = 300.0          # T_S = 0.2 s: a short run
+    scene.dem.loading.max_time = 0.02
+    scene.dem.steady.max_transient_time = 0.03
+    scene.dem.max_overlap = 0.5
+    m = run(scene, tmp_path, progress=False)
+    names = [e["event"] for e in m["phases"]]
+    assert "steady_not_reached" in names and "steady" not in names and names[-1] == "end"
+    assert m["steady_reached"] is False and m["status"] == "ok"
+    d = read_throughput(tmp_path / "throughput.h5")
+    assert set(np.unique(d["phase"])) >= {0, 1, 3}
+    with read_particles(tmp_path / "particles.h5") as pf:
+        assert len(pf.groups["plane"]) == m["plane_snapshots"] > 0
