@@ -306,20 +306,6 @@ def kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax):
         dmax[c] = best
 
 
-@njit(parallel=True, cache=True)
-def kick(v, w, f, tq, m, inertia, dt):
-    h = 0.5 * dt
-    for i in prange(v.shape[0]):
-        im = h / m[i]
-        ii = h / inertia[i]
-        v[i, 0] += im * f[i, 0]
-        v[i, 1] += im * f[i, 1]
-        v[i, 2] += im * f[i, 2]
-        w[i, 0] += ii * tq[i, 0]
-        w[i, 1] += ii * tq[i, 1]
-        w[i, 2] += ii * tq[i, 2]
-
-
 @njit(cache=True)
 def first_bad(a):
     for i in range(a.shape[0]):

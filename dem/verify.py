@@ -59,9 +59,9 @@ def hertz_theory(m_eff, r_eff, y_eff, v_rel):
 
 
 def _plane_walls(material, normal=(0.0, 1.0, 0.0)):
-    """The plane y = 0 (engine stand-in provider; the wall shapes have their own cases in dem.walls)."""
-    from .plane_standin import Planes  # noqa: PLC0415
-    ws = Planes()
+    """The plane y = 0 from dem.walls (its shapes have their own verification cases)."""
+    from dem.walls import WallSet  # noqa: PLC0415
+    ws = WallSet()
     ws.add_plane((0.0, 0.0, 0.0), normal, material=material)
     return ws
 
@@ -236,6 +236,21 @@ def periodic_momentum_case(n_side=6, steps=2000, threads=1, tolerance=1e-12):
             _case("periodic_momentum", "particles_lost", "1", 0.0, float(n0 - sim.n), 0.0, params, absolute=True)]
 
 
+def _beside_liggghts(case, e):
+    """Where ``liggghts`` is on PATH, run the same restitution case in LIGGGHTS and record its result beside ours."""
+    import shutil  # noqa: PLC0415
+    import tempfile  # noqa: PLC0415
+    if not shutil.which("liggghts"):
+        return
+    try:
+        from dem.liggghts.cases import restitution_case as lig_case  # noqa: PLC0415
+        with tempfile.TemporaryDirectory(prefix="rollcomp_lig_e_") as d:
+            ref = lig_case(e, d)
+        case["parameters"]["liggghts_measured_now"] = ref["measured"]
+    except Exception as exc:  # noqa: BLE001  (the reference run is informative only)
+        case["parameters"]["liggghts_measured_now"] = f"not run: {exc}"
+
+
 def run_cases(quick: bool = False) -> list[dict]:
     """All DEM cases; ``quick`` uses coarser time steps (same tolerances)."""
     spc = 1000 if quick else 4000
@@ -244,6 +259,8 @@ def run_cases(quick: bool = False) -> list[dict]:
         out += hertz_case(name, steps_per_contact=spc)
     for e in RESTITUTIONS:
         out += restitution_case(e, steps_per_contact=spc // 2)
+        if not quick:
+            _beside_liggghts(out[-1], e)
     for ang in OBLIQUE_ANGLES:
         out += oblique_case(ang, steps_per_contact=spc // 2)
     out += rolling_cdt_case()

@@ -186,3 +186,10 @@ def test_vtu_and_particles_output(tmp_path):
     snap = g.snapshot(1)
     np.testing.assert_allclose(snap["position"], sim.position, atol=1e-6)
     assert len(os.listdir(tmp_path / "vtu")) == 2
+
+
+def test_progress_quiet_in_ci(monkeypatch):
+    from dem.progress import progress_enabled
+    monkeypatch.setenv("CI", "1")
+    assert not progress_enabled()
+    assert progress_enabled(True)
