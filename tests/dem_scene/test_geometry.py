@@ -145,3 +145,20 @@ def test_top_up_fills_only_free_sites_of_the_box_and_respects_the_cap(tiny):
         assert np.all(d > r2 + rm)
     x3, _ = top_up(g, dw, lo, hi, np.zeros((0, 3)), s.particles.radius, s.particles.polydispersity, rng, 7, 0)
     assert len(x3) == 7
+
+
+def test_mesh_mode_builds_the_same_device(tiny):
+    s, g, dw = tiny
+    dm = build_device_walls(g, mode="mesh")
+    assert set(dm.index) == set(dw.index)
+    rng = np.random.default_rng(9)
+    x, r = prefill(g, dw, s.particles.radius, s.particles.polydispersity, rng)
+    # every analytic pre-fill site is also clear of the triangulated walls up to the facet sagitta (edges <= r_max)
+    sag = g.r_max ** 2 / (8 * g.R_S)        # largest facet sagitta (edges <= r_max on the smallest radius)
+    worst = 0.0
+    for p, rr in zip(x, r):
+        for name in dm.index:
+            n, ov, nrm, vw = _contact(dm, name, 0.0, p, rr)
+            if n:
+                worst = max(worst, float(ov.max()))
+    assert worst <= sag
