@@ -117,13 +117,21 @@ def test_mean_throughput_across_z0_z3_in_the_gathering_window(tiny_run):
     assert m["continuity_rel_spread_z0_z3"] < 0.5
 
 
-def test_liggghts_engine_without_scene_runner_is_refused(tmp_path):
+def test_liggghts_engine_is_delegated_or_refused(tmp_path):
     scene = load_scene(ROOT / "scenes" / "tiny.yaml")
     import dem.liggghts as L
-    if hasattr(L, "run_scene"):
-        pytest.skip("dem.liggghts provides a scene runner")
-    with pytest.raises(StageError, match="not built yet"):
-        run(scene, tmp_path, engine="liggghts")
+    if not hasattr(L, "run_scene"):
+        with pytest.raises(StageError, match="not built yet"):
+            run(scene, tmp_path, engine="liggghts")
+        return
+    m = run(scene, tmp_path, engine="liggghts", dry_run=True)      # writes the deck only
+    assert m["engine"] == "liggghts" and m["status"] == "dry_run" and (tmp_path / "liggghts" / "in.deck").exists()
+
+
+def test_dry_run_needs_liggghts(tmp_path):
+    scene = load_scene(ROOT / "scenes" / "tiny.yaml")
+    with pytest.raises(StageError, match="liggghts"):
+        run(scene, tmp_path, engine="numba", dry_run=True)
 
 
 def test_a_run_without_steady_state_says_so_and_still_writes_everything(tmp_path):
