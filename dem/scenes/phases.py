@@ -17,7 +17,8 @@ Phases (labels of ``pipeline.contracts.throughput.PHASES``):
 With ``ROLLCOMP_DEM_WALL_BUDGET`` (s) set, a run that exceeds that wall time stops at the next output interval
 (``status: stopped``) and writes what it has.
 
-Every output interval Δt (s): top-up, outlet removal (centres past z_out), leak check (a centre outside the device's
+Every output interval Δt (s): mass-weighted mean v_z of the particles in the CG slab of z1 (``vz_inlet``),
+top-up, outlet removal (centres past z_out), leak check (a centre outside the device's
 free volume is removed and counted as lost: it crossed a wall), crossing count per plane, particle count and mass,
 kinetic energy, the largest particle–particle and particle–wall overlaps since the last output (read from the
 engine's per-step overlap buffers every ``overlap_every`` steps), wall time. ``plane`` snapshots hold the particles
@@ -265,11 +266,13 @@ class B050HRun:
                 if sim.n != self.n_inserted - self.n_removed:
                     self.mass_mismatch += 1
                 self.max_ov = np.maximum(self.max_ov, self._ov)
+                inl = np.abs(sim.position[:, 2] - g.z1) < self.cg_half
+                vz_in = float(np.average(sim.velocity[inl, 2], weights=sim.mass[inl])) if inl.any() else 0.0
                 self.series.add(t, rate, PHASE_CODES[phase], particle_count=sim.n, inserted=self.n_inserted,
                                 removed=self.n_removed, lost=self.n_lost, mass_present=float(sim.mass.sum()),
                                 mass_inserted=self.m_inserted, mass_removed=self.m_removed,
                                 kinetic_energy=sim.kinetic_energy(), max_overlap_pp=self._ov[0],
-                                max_overlap_pw=self._ov[1], wall_time=time.perf_counter() - wall0)
+                                max_overlap_pw=self._ov[1], vz_inlet=vz_in, wall_time=time.perf_counter() - wall0)
                 # --- output
                 if t >= next_full - 0.5 * self.dt:
                     self._snapshot(writer, sim, t, None, "full")
@@ -360,6 +363,10 @@ class B050HRun:
         ph = np.asarray(S.phase)
         gat = ph == PHASE_CODES["gathering"]
         mean_rate = R[gat].mean(0).tolist() if gat.any() else None
+        vz = np.asarray(S.extra.get("vz_inlet", []), float)
+        last = T > (T[-1] - self.T_S) if len(T) else np.zeros(0, bool)
+        vz_gather = float(vz[gat].mean()) if gat.any() else None
+        rate_last = R[last].mean(0).tolist() if last.any() else None
         cont = None
         if gat.any():
             mr = R[gat].mean(0)[:4]
@@ -380,11 +387,13 @@ class B050HRun:
             "t_gathering_end": t_end, "steady_reached": bool(steady_reached),
             "steady_time_after_transient": (t_st - t_tr) if (steady_reached and t_tr is not None) else None,
             "particles_final": int(sim.n), "inserted": self.n_inserted, "removed": self.n_removed,
-            "lost": self.n_lost, "spilled": self.n_spilled, "mass_inserted": self.m_inserted, "mass_removed": self.m_removed,
+            "lost": self.n_lost, "spilled": self.n_spilled, "mass_inserted": self.m_inserted,
+            "mass_removed": self.m_removed,
             "mass_present": float(sim.mass.sum()), "bookkeeping_mismatches": self.mass_mismatch,
             "max_overlap_pp_frac": float(self.max_ov[0]), "max_overlap_pw_frac": float(self.max_ov[1]),
             "plane_z": self.planes.tolist(), "mean_volume_rate_gathering": mean_rate,
             "continuity_rel_spread_z0_z3": cont, "mean_vz_inlet_final": vz_inlet,
+            "mean_vz_inlet_gathering": vz_gather, "mean_volume_rate_last_period": rate_last,
             "plane_snapshot_fraction": (n_plane / n_all) if n_all else None, "plane_snapshots": n_snap,
             "cg_planes": self.cg_planes.tolist(), "cg_half_width": self.cg_half,
             "screw_period": self.T_S, "output_interval": self.out_dt,
