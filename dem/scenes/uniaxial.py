@@ -66,7 +66,7 @@ class UniaxialSpec:
     piston_speed: float | None = None  # m/s, the servo's largest speed; None: 1e-4 r_min/dt (thesis 4.7.3)
     approach_speed: float = 0.3        # m/s, piston travel to the bed top
     hold_time: float = 0.01            # s per plateau after the target is first reached
-    max_step_time: float = 0.08        # s per plateau at most
+    max_step_time: float = 0.12        # s per plateau at most
     control_every: int = 25            # steps between servo updates
     seed: int = 4
     threads: int = 1
@@ -75,13 +75,13 @@ class UniaxialSpec:
     def quick(cls) -> "UniaxialSpec":
         """CI size: λ = 6 (≈ 150 spheres), four pressure steps."""
         return cls(lam=6.0, pressures=(5e3, 10e3, 5e3, 0.0), settle_time=0.15, hold_time=0.006,
-                   max_step_time=0.08)
+                   max_step_time=0.12)
 
     @classmethod
     def ci(cls) -> "UniaxialSpec":
         """Smallest meaningful bed for CI: λ = 5 (≈ 75 spheres), dt = t_c/10, load to 10 kPa and back to 0."""
         return cls(lam=5.0, dt_fraction=0.1, pressures=(10e3, 0.0), settle_time=0.1, hold_time=0.004,
-                   max_step_time=0.15)
+                   max_step_time=0.25)
 
     def as_dict(self) -> dict:
         d = asdict(self)
@@ -264,7 +264,7 @@ def run_uniaxial(spec: UniaxialSpec | None = None, progress: bool = False) -> Un
 
     pmax = max(spec.pressures)
     v_servo = spec.piston_speed if spec.piston_speed is not None else 1e-4 * r * (1 - spec.polydispersity) / dt
-    gain = v_servo / (0.1 * pmax)
+    gain = v_servo / (0.3 * pmax)          # full speed beyond 30 % error; calm on the stiff unloading branch
 
     # approach: fast down to just above the bed top, on at a tenth of that speed to the first contact, then the
     # servo steps (the loose top layer is crossed at the servo speed)
