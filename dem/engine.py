@@ -8,8 +8,6 @@ Masses follow from the material density. Integration, lists and forces: :mod:`de
 from __future__ import annotations
 
 import math
-import os
-import sys
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -18,7 +16,7 @@ import numba
 import numpy as np
 
 from .contact import ContactModel
-from .kernels import STATUS_NONFINITE, STATUS_OK, STATUS_OVERLAP, make_stepper
+from .kernels import STATUS_OK, STATUS_OVERLAP, make_stepper
 from .materials import DemInputError, MaterialTable
 from .timestep import HERTZ_FRACTION, RAYLEIGH_FRACTION, check_dt, time_scales
 

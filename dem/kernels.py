@@ -18,7 +18,6 @@ Particle–wall contacts are computed per particle in the second pass (each part
 """
 from __future__ import annotations
 
-import numpy as np
 from pathlib import Path
 
 from .codegen import load_variant
