@@ -185,7 +185,8 @@ class Cohesion(_Model):
     k_p: float = F(1.0e3, unit="N/m", doc="Plastic (loading) stiffness k_p (eq. 4.1).", gt=0)
     k_e_max: float = F(5.0e3, unit="N/m", doc="Maximum elastic (unloading) stiffness k_e^max (eq. 4.3).", gt=0)
     k_c: float = F(5.0e2, unit="N/m", doc="Cohesive (adhesion) stiffness k_c (eq. 4.1).", ge=0)
-    phi: float = F(0.05, unit="-", doc="Plasticity depth φ (eq. 4.2): δ*_max = φ r*.", gt=0, le=1)
+    phi: float = F(0.05, unit="-", doc="Plasticity depth φ (eq. 4.2): δ*_max = k_e^max/(k_e^max − k_p) · φ · "
+                                       "2 r_i r_j/(r_i + r_j).", gt=0, le=5)
 
     @model_validator(mode="after")
     def _stiff(self):
@@ -200,6 +201,9 @@ class Contacts(_Model):
     particle_wall: PairLaw = Field(default_factory=lambda: PairLaw(restitution=0.80, friction=0.20,
                                                                    rolling_friction=0.10))
     cohesion: Cohesion = Field(default_factory=Cohesion)
+    cohesion_wall: Cohesion | None = Field(None, description="Elasto-plastic law of particle–wall contacts; "
+                                                             "default the particle values with k_c = 0 (walls "
+                                                             "not adhesive, as in the thesis' chapter 5).")
 
 
 # --------------------------------------------------------------------------------------------- effects
