@@ -51,7 +51,7 @@ def _uniform_run(quick: bool):
     if key not in _CACHE:
         from fem.stage import _default_speed, run_settings, uniform_inlet
         st = _base(quick, mu_seal=0.0)
-        st = replace(st, t_end=4.0 if quick else 8.0, record_from=0.0)
+        st = replace(st, t_end=3.25 if quick else 8.0, record_from=0.0)
         U = _default_speed(st)
         m = run_settings(st, uniform_inlet(U))
         _CACHE[key] = (st, U, m)
