@@ -74,14 +74,19 @@ def settle_ours(bed, settle_steps):
                      sim.ids.copy()), 1e6 * wall / (settle_steps * bed.n)
 
 
-def engine_rows(bed, state, steps, threads_list=(1, 2)):
+def engine_rows(bed, state, steps, threads_list=(1, 2), repeat=1):
     contacts = None
     rows = []
     for rolling in ("cdt", "none"):
         for th in threads_list:
             numba.set_num_threads(th)
-            s = Simulation(_setup(bed, rolling, th, copy.deepcopy(state)))
-            wall, nreb, per = _time(s, steps)
+            best = None
+            for _ in range(repeat):          # the minimum over repeats is the least load-disturbed sample
+                s = Simulation(_setup(bed, rolling, th, copy.deepcopy(state)))
+                res = _time(s, steps)
+                if best is None or res[0] < best[0]:
+                    best = res
+            wall, nreb, per = best
             if contacts is None:
                 d = np.linalg.norm(s.position[s.NB[1]] - np.repeat(s.position, np.diff(s.NB[0]), axis=0), axis=1)
                 rr = s.radius[s.NB[1]] + np.repeat(s.radius, np.diff(s.NB[0]))
@@ -111,6 +116,7 @@ def main(argv=None):
                     help="where the LIGGGHTS runs and the settled beds are kept (reused)")
     ap.add_argument("--steps", type=int, default=500)
     ap.add_argument("--no-liggghts", action="store_true")
+    ap.add_argument("--repeat", type=int, default=1, help="repeat each timing, report the minimum (loaded machines)")
     a = ap.parse_args(argv)
     lig = shutil.which("liggghts") and not a.no_liggghts
     print(f"cores: {os.cpu_count()}, load average at start: {os.getloadavg()}")
@@ -121,12 +127,16 @@ def main(argv=None):
         ref = None
         if lig:
             state, ref = liggghts_settled(n, a.steps, Path(a.workdir) / f"n{n}", a.settle)
+            for _ in range(a.repeat - 1):
+                _, again = liggghts_settled(n, a.steps, Path(a.workdir) / f"n{n}", a.settle)
+                if again["us_per_particle_step"] < ref["us_per_particle_step"]:
+                    ref = again
             print(f"n = {n}: settled by LIGGGHTS ({ref['settle_steps']} steps); LIGGGHTS np=1: "
                   f"{ref['us_per_particle_step']:.3f} us/particle-step over {ref['time_steps']} timed steps")
         else:
             state, us_settle = settle_ours(bed, bed.n_settle)
             print(f"n = {n}: settled by this engine ({bed.n_settle} steps, {us_settle:.3f} us/particle-step)")
-        rows, contacts = engine_rows(bed, state, a.steps)
+        rows, contacts = engine_rows(bed, state, a.steps, repeat=a.repeat)
         print(f"  {contacts} contacts ({2 * contacts / n:.2f} per particle); load {os.getloadavg()[0]:.2f}")
         base = {r["rolling"]: r["us"] for r in rows if r["threads"] == 1}
         for r in rows:
