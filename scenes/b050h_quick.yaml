@@ -1,5 +1,9 @@
 # The B050H press at a fidelity meant to run the DEM stage in about ten minutes on two cores: the default scene
 # (`make demo`). Tuned by the B050H-scene engineer (dem/scenes); each cheaper choice is named in `description`.
+# Measured (Numba engine, 1 thread on the shared 2-core machine at load ~10, 2026-12-12): 160 000 steps, 4083 -> 6341
+# particles, ~7.5 min CPU (1234 s wall under that load); not steady by the 3 s transient budget: the screw delivers
+# ~6.0e-6 m^3/s at z0 while the gap passes ~3.9e-6 m^3/s at z4 (= solid fraction x roll speed x gap x roll width),
+# so the chamber is still filling; the gap limits the throughput. Largest overlaps 0.23 r (pair), 0.12 r (wall).
 name: b050h_quick
 fidelity: quick
 description: >
