@@ -101,6 +101,8 @@ def plot_throughput_per_omega(points, out, *, mu_pc=0.25, caption=""):
         q_all = _select(sel, R_S=rs)
         for k, w in enumerate(ws):
             q = _select(q_all, omega_rpm=w)
+            if not q:
+                continue
             ax.plot([p["epsilon"] for p in q], [p["throughput_per_omega"] * CM3 for p in q], color=c,
                     marker=MARKERS[k % 10], lw=0.8, label=f"ρ_S = {rs / q_all[0]['R_C']:.2f}, {w:g} rpm")
         _guides(ax, q_all[0]["rho_S"], c, axis=False)
