@@ -82,7 +82,7 @@ def settings_from_scene(scene) -> FEMSettings:
     h = fs.mesh.size
     h_gap = fs.mesh.size * fs.mesh.refinement
     mp = NipMeshParams(n_z=max(4, math.ceil((geo.z_gap - geo.z_in) / h)), n_y=max(2, math.ceil(geo.gap / h_gap)),
-                       n_x=max(2, math.ceil(geo.w_roll / h)))
+                       n_x=max(2, math.ceil(geo.w_roll / h)), cell=fs.mesh.cell)
     period = 2 * math.pi / dev.screw.omega if hasattr(dev.screw, "omega") else 60.0 / dev.screw.omega_rpm
     eff = scene.effects.fem
     v_roll = r.omega * r.diameter / 2
@@ -95,9 +95,12 @@ def settings_from_scene(scene) -> FEMSettings:
                  f"to converge down to {RATE0_REL_MIN} x the process rate",)
     flow = FlowSettings(omega_roll=r.omega, mu_roll=fs.roll_friction if eff.roll_friction == "coulomb" else 0.0,
                         mu_seal=fs.seal_friction if eff.seal_friction == "coulomb" else 0.0,
-                        rho_in=fs.inlet_density, rate0_rel=r0, rate0_start_rel=1.0, dt=period / fs.steps_per_period)
+                        rho_in=fs.inlet_density, rate0_rel=r0, rate0_start_rel=1.0, dt=period / fs.steps_per_period,
+                        cv_rel=fs.viscosity_rel, v0_rel=fs.friction_smoothing_rel, degree_u=int(fs.velocity_degree),
+                        outlet=fs.outlet)
     return FEMSettings(geometry=geo, mesh=mp, flow=flow, period=period, t_end=fs.n_periods * period,
                        uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset, alpha=fs.alpha,
+                       ribbon_density_target=fs.ribbon_density_target,
                        notes=notes)
 
 

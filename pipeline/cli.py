@@ -353,8 +353,26 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def threading_is_main() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _terminate(signum, frame):
+    """SIGTERM (a killed Snakemake job, a time limit) unwinds like Ctrl-C, so writers remove their temporary files."""
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main(argv=None) -> int:
+    import signal
+
+    import h5py  # noqa: F401  -- before any dolfinx import: the dolfinx wheel's HDF5 otherwise breaks h5py
+
     from .scene import SceneError
+
+    if threading_is_main():
+        signal.signal(signal.SIGTERM, _terminate)
 
     parser = build_parser()
     try:

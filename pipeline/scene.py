@@ -316,8 +316,11 @@ class CgSettings(_Model):
 
 
 class MeshSettings(_Model):
-    size: float = F(0.004, unit="m", doc="Characteristic element size of the nip mesh.", gt=0, le=0.1)
-    refinement: float = F(0.5, unit="-", doc="Element size near the gap as a fraction of `size`.", gt=0, le=1)
+    size: float = F(0.004, unit="m", doc="Characteristic element size of the nip mesh: n_z = ceil(length/size), "
+                                         "n_x = ceil(w_R/size).", gt=0, le=0.1)
+    refinement: float = F(0.5, unit="-", doc="Element size across the gap as a fraction of `size`: n_y = "
+                                             "max(2, ceil(gap/(size·refinement))).", gt=0, le=1)
+    cell: Literal["hexahedron", "tetrahedron"] = F("hexahedron", doc="Element shape of the nip mesh.")
 
 
 class FemSettings(_Model):
@@ -328,16 +331,32 @@ class FemSettings(_Model):
     roll_friction: float = F(0.4, unit="-", doc="Coulomb μ between powder and rolls (3.2.4).", ge=0, le=2)
     seal_friction: float = F(0.4, unit="-", doc="Coulomb μ between powder and cheek plates (3.2.4).", ge=0, le=2)
     alpha: float = F(0.01, unit="-", doc="DPC transition-surface parameter α (eq. 3.5).", ge=0, le=0.2)
-    strain_rate_reg: float = F(1.0e-3, unit="1/s", doc="Regularising strain rate ε̇0 of the rigid-viscoplastic "
-                                                       "flow stress.", gt=0, le=10)
+    strain_rate_reg: float = F(0.5, unit="1/s", doc="Regularising strain rate ε̇0 of the rigid-viscoplastic flow "
+                                                    "stress. Values below ~3 % of the process rate ω_R R/δ_min "
+                                                    "(0.47 1/s for the B050H) are raised to it, with a note in "
+                                                    "metrics.json: the staggered scheme is not measured to converge "
+                                                    "below.", gt=0, le=100)
+    viscosity_rel: float = F(0.01, unit="-", doc="Perzyna-type viscous term c_v relative to the process rate "
+                                                 "(continued downwards with ε̇0).", ge=0, le=10)
+    friction_smoothing_rel: float = F(0.1, unit="-", doc="Regularising slip speed v0 of the Coulomb law relative to "
+                                                         "the roll surface speed.", ge=1e-6, le=1)
+    velocity_degree: Literal[1, 2] = F(1, doc="Polynomial degree of the velocity (Q1/P1 or Q2/P2). Q1 is the "
+                                              "default: ~50x cheaper per period here, and Q2 showed an unexplained "
+                                              "upper/lower roll asymmetry after ~1 s (docs/fem-flow.md).")
+    outlet: Literal["ribbon_speed", "traction_free"] = F(
+        "ribbon_speed", doc="Outlet at the minimum gap: the ribbon leaves at the roll surface speed (default), or "
+                            "traction-free (the powder then dilates at the gap; see docs/fem-flow.md).")
+    ribbon_density_target: float = F(0.6, unit="-", doc="Ribbon density that the default uniform inlet speed aims "
+                                                        "at (mass balance).", ge=0.05, le=0.99)
     steps_per_period: int = F(24, doc="FEM time steps per screw period.", ge=1, le=10000)
     n_periods: float = F(4.0, unit="T_S", doc="Simulated screw periods (transient + periodic state).", gt=0,
                          le=1000)
     trace_offset: float = F(0.005, unit="m", doc="Distance of the monitoring points A and B from the seals.", gt=0,
                             le=0.5)
-    uniform_inlet_velocity: float | None = F(None, unit="m/s", doc="Inlet speed for `effects.fem.inlet: "
-                                                                   "uniform`; default the roll surface speed "
-                                                                   "times the gap-to-inlet density ratio.", gt=0)
+    uniform_inlet_velocity: float | None = F(None, unit="m/s", doc="Inlet speed for `effects.fem.inlet: uniform`;"
+                                                                   " default U = ρ_target·δ_min·w_R·ω_R R / "
+                                                                   "(ρ_in·A_in) from the mass balance with "
+                                                                   "`ribbon_density_target`.", gt=0)
 
 
 # --------------------------------------------------------------------------------------------- scene
