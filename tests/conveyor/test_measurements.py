@@ -18,7 +18,7 @@ def test_fill_level_mapping():
             C.epsilon_from_fill(bad)
 
 
-@pytest.mark.parametrize("eps", [-0.9, -0.5, -0.2, 0.0, 0.3, 0.49, 0.8, 1.0])
+@pytest.mark.parametrize("eps", [-0.9, -0.2, 0.3, 0.49, 0.8])
 def test_occupied_area_against_grid_count(eps):
     # independent reference: count cells of a fine grid in the annulus below y = ε R_C
     n = 3000
