@@ -1,6 +1,6 @@
 # rollcomp workflow: scene file -> dem -> cg -> fem -> figures -> report.
 #   snakemake -c2 --config scene=scenes/b050h_quick.yaml        (default: the quick scene)
-#   snakemake -c2 figures / report / accuracy_cost
+#   snakemake -c2 figures / report / accuracy_cost / conveyor_quick
 # Every rule calls the per-stage CLI (rollcomp dem|cg|fem|figures|report SCENE), so each stage also runs by hand.
 # The scene values a rule depends on are its params: changing one reruns exactly the rules it affects.
 
@@ -15,6 +15,7 @@ include: "workflow/rules/cg.smk"
 include: "workflow/rules/fem.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/conveyor.smk"
 
 
 rule all:

@@ -11,5 +11,9 @@ properties:
     minimum: 1
     default: 1
     description: MPI ranks of the FEM rule (mpiexec -n)
+  conveyor_scene:
+    type: string
+    description: scene of the chapter-2 conveyor sweep (conveyor_quick / conveyor_full targets)
+    pattern: "\\.ya?ml$"
 required: [scene]
 additionalProperties: false
