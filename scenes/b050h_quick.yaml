@@ -4,6 +4,9 @@
 # particles, ~7.5 min CPU (1234 s wall under that load); not steady by the 3 s transient budget: the screw delivers
 # ~6.0e-6 m^3/s at z0 while the gap passes ~3.9e-6 m^3/s at z4 (= solid fraction x roll speed x gap x roll width),
 # so the chamber is still filling; the gap limits the throughput. Largest overlaps 0.23 r (pair), 0.12 r (wall).
+# At 24 rpm (T_S = 2.5 s, 253 750 steps): screw-limited and steady, mean throughput over 2 periods 3.15, 3.20, 3.11,
+# 3.05, 3.02e-6 m^3/s at z0..z4 (continuity z0-z3 within 2.6 %); the detector needs window + T_S = 5 s > the 3 s
+# transient budget there, so metrics.json says steady_reached: false.
 name: b050h_quick
 fidelity: quick
 description: >
