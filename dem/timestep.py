@@ -62,6 +62,10 @@ def time_scales(radius, material, mats, wall_materials=(), v_max=1.0):
             tH = min(tH, hertz_time(m / 2.0, ra / 2.0, float(mats.Ystar[a, b]), v_max))
         for b in wall_materials:
             tH = min(tH, hertz_time(m, ra, float(mats.Ystar[a, b]), v_max))
+    # cohesion (elastoplastic normal law, docs/cohesion.md): its contact time t_c = π sqrt(m*/k_e_max) replaces t_H
+    ep = getattr(mats, "elastoplastic", None)
+    if ep is not None:
+        return tR, ep.time_scale(radius, material, mats, list(wall_materials))
     return tR, tH
 
 

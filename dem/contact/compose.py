@@ -19,7 +19,7 @@ from .registry import ContactModel
 __all__ = ["make_pair_kernel", "pair_header", "pair_body"]
 
 _PAIR_BODY = '''
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pair(Pn, Pt, Pr, a, b, delta, Rs, ms, ci, cj, nx, ny, nz, dvx, dvy, dvz,
          wix, wiy, wiz, wjx, wjy, wjz, hist, k, dt):
     # spin contribution at the contact point

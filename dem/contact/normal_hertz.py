@@ -24,7 +24,7 @@ def params(mat) -> np.ndarray:
     return np.ascontiguousarray(np.stack([mat.Ystar, mat.beta], axis=-1))
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, inline="always")
 def force(P, a, b, delta, vn, Rs, ms, hist, k, off):
     """Return (F_n total, F_n elastic) in N; ``hist[k, off:]`` unused (HISTORY = 0)."""
     Ys = P[a, b, 0]

@@ -20,7 +20,7 @@ def params(mat) -> np.ndarray:
     return np.ascontiguousarray(mat.mu_roll[:, :, None])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def torque(P, a, b, delta, Rs, Fn, Fel, nx, ny, nz, wx, wy, wz, hist, k, off, dt):
     wm = np.sqrt(wx * wx + wy * wy + wz * wz)
     if wm > 0.0:

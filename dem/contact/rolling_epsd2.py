@@ -19,7 +19,7 @@ def params(mat) -> np.ndarray:
     return np.ascontiguousarray(np.stack([mat.mu_roll, mat.Gstar], axis=-1))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def torque(P, a, b, delta, Rs, Fn, Fel, nx, ny, nz, wx, wy, wz, hist, k, off, dt):
     wn = wx * nx + wy * ny + wz * nz
     tx = wx - wn * nx

@@ -10,6 +10,6 @@ def params(mat) -> np.ndarray:
     return np.zeros((mat.n, mat.n, 1))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def torque(P, a, b, delta, Rs, Fn, Fel, nx, ny, nz, wx, wy, wz, hist, k, off, dt):
     return 0.0, 0.0, 0.0

@@ -22,7 +22,7 @@ def params(mat) -> np.ndarray:
     return np.ascontiguousarray(np.stack([mat.Gstar, mat.beta, mat.mu_slide], axis=-1))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def force(P, a, b, delta, Rs, ms, Fn, nx, ny, nz, vtx, vty, vtz, hist, k, off, dt):
     """Update the spring ``hist[k, off:off+3]`` and return the tangential force on i (N)."""
     s0 = hist[k, off] + vtx * dt
