@@ -53,13 +53,24 @@ PHASE_CODES = {"loading": 0, "transient": 1, "steady": 2, "gathering": 3}
 def materials_of(scene) -> MaterialTable:
     """Particle material 0 and wall material 1 with the scene's pair laws (Table 3.2)."""
     p, w, c = scene.particles, scene.walls, scene.contacts
-    mt = MaterialTable()
+    cohesive = scene.effects.dem.cohesion == "elastoplastic"
+    if cohesive:  # imported only when asked for: a cohesion-free run never compiles the adhesive law
+        from dem.contact.normal_elastoplastic import CohesiveMaterialTable  # noqa: PLC0415
+        mt = CohesiveMaterialTable()
+    else:
+        mt = MaterialTable()
     mt.add(Material("particle", p.youngs_modulus, p.poisson, p.density))
     mt.add(Material("wall", w.youngs_modulus, w.poisson, 7800.0))
     pp, pw = c.particle_particle, c.particle_wall
     mt.set_pair(0, 0, restitution=pp.restitution, mu_slide=pp.friction, mu_roll=pp.rolling_friction)
     mt.set_pair(0, 1, restitution=pw.restitution, mu_slide=pw.friction, mu_roll=pw.rolling_friction)
     mt.set_pair(1, 1, restitution=pw.restitution, mu_slide=pw.friction, mu_roll=pw.rolling_friction)
+    if cohesive:
+        law = c.cohesion.model_dump()
+        wall_law = c.cohesion_wall.model_dump() if c.cohesion_wall is not None else dict(law, k_c=0.0)
+        mt.set_cohesion(0, 0, **law)
+        mt.set_cohesion(0, 1, **wall_law)   # walls not adhesive unless contacts.cohesion_wall says so
+        mt.set_cohesion(1, 1, **wall_law)
     return mt
 
 
@@ -123,7 +134,11 @@ class B050HRun:
 
     # ---------------------------------------------------------------- set-up
     def _contact(self) -> ContactModel:
-        return ContactModel(rolling=self.scene.effects.dem.rolling_friction)
+        eff = self.scene.effects.dem
+        if eff.cohesion == "elastoplastic":
+            import dem.contact.normal_elastoplastic  # noqa: F401,PLC0415  -- registers the "elastoplastic" piece
+            return ContactModel(normal="elastoplastic", rolling=eff.rolling_friction)
+        return ContactModel(rolling=eff.rolling_friction)
 
     def _initial(self):
         lm = self.scene.dem.loading
