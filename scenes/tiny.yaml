@@ -28,6 +28,7 @@ contacts:
   particle_wall: {restitution: 0.80, friction: 0.20, rolling_friction: 0.10}
 dem:
   dt: 6.25e-5
+  threads: 1            # tests must not depend on a free second core (2 threads on a loaded machine: 50x slower)
   max_overlap: 0.3
   output_interval: 0.01
   full_snapshot_interval: 0.1
@@ -40,5 +41,5 @@ cg:
   n_periods: 1
 fem:
   mesh: {size: 0.004, refinement: 0.5}
-  steps_per_period: 8
+  steps_per_period: 24   # the staggered FEM step is unstable at T_S/12 (docs/fem-flow.md)
   n_periods: 1.0

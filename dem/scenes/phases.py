@@ -244,6 +244,9 @@ class B050HRun:
         n_all_sum = 0
         n_plane_snaps = 0
         status, error = "ok", None
+        log_every = float(os.environ.get("ROLLCOMP_PROGRESS_EVERY", "30")) \
+            if os.environ.get("ROLLCOMP_PROGRESS", "").lower() == "log" else 0.0
+        next_log = wall0 + log_every
         insert_per_out = int(math.ceil(d.loading.insertion_rate * self.out_dt))
         try:
             while True:
@@ -252,6 +255,11 @@ class B050HRun:
                 sim.run(t_next, callbacks=cbs, progress=self.progress)
                 self._overlap_cb(sim)
                 t = sim.t
+                now = time.perf_counter()
+                if log_every and now >= next_log:   # progress lines for logs (ROLLCOMP_PROGRESS=log)
+                    next_log = now + log_every
+                    self.log(f"dem[{sc.name}]: progress t = {t:.3f} s, phase {phase}, {sim.n} particles, "
+                             f"wall {now - wall0:.0f} s")
                 # --- exchange: outlet, leaks, top-up
                 out = sim.position[:, 2] > g.z_out
                 self._remove(sim, out)
