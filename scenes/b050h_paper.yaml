@@ -1,6 +1,7 @@
 # The Komarek B050H press with the thesis' values (Tables 3.1-3.3, sections 3.2-3.4), in SI units.
-# Not meant for CI: ~8e4 particles of r = 0.9 mm with Y = 1e10 Pa for ~35 s of physical time.
-# Expected cost on a 2-core machine: see docs/accuracy-cost.md (weeks with the Numba engine; run it on LIGGGHTS/MPI).
+# Not meant for CI: 3-8e4 particles of r = 0.9 mm with Y = 1e10 Pa for ~26 s of physical time at dt = 1e-6 s,
+# i.e. 1-2e12 particle-steps: at the 0.2-0.7 us per particle-step measured on one core here, about 3-16 days on
+# this kind of 2-core machine. Run it on LIGGGHTS over MPI (rollcomp dem SCENE --engine liggghts --np N).
 name: b050h_paper
 fidelity: paper
 description: >
