@@ -102,6 +102,8 @@ def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
         metrics = mod.run(scene, out, inlet=inlet if scene.effects.fem.inlet == "cg" else None, **kw)
     metrics = dict(metrics or {})
     metrics.setdefault("wall_time_s", time.perf_counter() - t0)
+    if not (out / "metrics.json").exists():  # every stage leaves its metrics (the workflow and report read them)
+        _write_json(out / "metrics.json", {k: v for k, v in metrics.items() if not k.startswith("_")})
     _log(f"{stage}: done in {metrics['wall_time_s']:.1f} s -> {out}")
     return metrics
 

@@ -12,19 +12,23 @@ __all__ = ["write_report", "KEY_METRICS"]
 
 #: (stage, metric key, label, unit) shown first when present; every other metric follows in its stage's table
 KEY_METRICS = (
-    ("dem", "steady_state_time", "steady-state time", "s"),
-    ("dem", "steady_state_reached", "steady state reached", ""),
-    ("dem", "mean_throughput", "mean volume throughput (z0-z3)", "m^3/s"),
-    ("dem", "n_particles", "particles in the device", ""),
-    ("cg", "inlet_vz_min", "inlet v_z min", "m/s"),
-    ("cg", "inlet_vz_max", "inlet v_z max", "m/s"),
-    ("cg", "inlet_vz_mean", "inlet v_z mean", "m/s"),
-    ("fem", "peak_pressure", "peak roll pressure", "Pa"),
-    ("fem", "ribbon_density_mean", "ribbon relative density, mean", ""),
-    ("fem", "density_amplitude_A", "ribbon density amplitude at A", ""),
-    ("fem", "density_amplitude_B", "ribbon density amplitude at B", ""),
-    ("fem", "period_A", "oscillation period at A", "s"),
-    ("fem", "phase_lag", "inlet-to-gap phase lag", "s"),
+    ("dem", "steady_reached", "steady state reached", ""),
+    ("dem", "steady_time_after_transient", "steady state reached after the transient began", "s"),
+    ("dem", "mean_volume_rate_gathering", "mean volume throughput per plane z0..z4 (gathering)", "m^3/s"),
+    ("dem", "continuity_rel_spread_z0_z3", "throughput spread over z0..z3", "-"),
+    ("dem", "mean_vz_inlet_gathering", "mean inlet v_z at z1 (gathering)", "m/s"),
+    ("dem", "particles_final", "particles in the device at the end", ""),
+    ("dem", "max_overlap_pp_frac", "largest particle-particle overlap / r", "-"),
+    ("cg", "inlet_vz_range", "inlet v_z range of the phase-averaged field", "m/s"),
+    ("cg", "flux_ratio", "CG mass flux over the grid / crossings over the whole plane", "-"),
+    ("cg", "plane_period_s", "dominant period of v_x on z0, z1, z2", "s"),
+    ("fem", "peak_pressure_Pa", "peak roll pressure", "Pa"),
+    ("fem", "ribbon_density_mean", "ribbon relative density, mean", "-"),
+    ("fem", "density_A", "ribbon density at A (mean, amplitude, phase)", "-"),
+    ("fem", "density_B", "ribbon density at B (mean, amplitude, phase)", "-"),
+    ("fem", "pressure_A", "peak pressure at A (mean, amplitude, phase)", "Pa"),
+    ("fem", "nip_angle_deg", "nip angle", "deg"),
+    ("fem", "mass_balance_rel_error", "mass in/out mismatch over the last period", "-"),
 )
 
 
@@ -40,9 +44,38 @@ def _load_metrics(root: Path) -> dict[str, dict]:
     return out
 
 
+def caveats(scene, metrics: dict) -> list[str]:
+    """What this run cannot claim, read off its own metrics and fidelity (the report states them)."""
+    out = []
+    dem, cg, fem = metrics.get("dem", {}), metrics.get("cg", {}), metrics.get("fem", {})
+    if scene.fidelity != "paper":
+        out.append(f"Fidelity '{scene.fidelity}': the departures from the thesis listed in the scene description "
+                   "apply; compare magnitudes with the thesis only through docs/accuracy-cost.md.")
+    if dem and dem.get("steady_reached") is False:
+        out.append("The DEM did not reach the steady-state criterion (eq. 3.9) within its transient budget; the "
+                   "data were gathered anyway.")
+    spread = dem.get("continuity_rel_spread_z0_z3")
+    if isinstance(spread, (int, float)) and spread > 0.05:
+        out.append(f"DEM throughput differs by {100 * spread:.0f} % between z0 and z3 (continuity needs < 5 %): "
+                   "the device was still filling or emptying.")
+    fr = cg.get("flux_ratio")
+    if isinstance(fr, (int, float)) and abs(fr - 1) > 0.02:
+        out.append(f"CG flux over the grid is {fr:.2f} of the crossing count over the whole plane: the CG square "
+                   "does not cover the whole outlet section (or the window is too short).")
+    mb = fem.get("mass_balance_rel_error")
+    if isinstance(mb, (int, float)) and mb > 0.01:
+        out.append(f"FEM mass in and out differ by {100 * mb:.0f} % over the last period: the nip has not reached "
+                   "its periodic state; pressures and densities are transient values.")
+    return out
+
+
 def _fmt(v) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
+    if isinstance(v, dict):
+        return ", ".join(f"{k} {_fmt(x)}" for k, x in v.items())
+    if isinstance(v, list) and len(v) <= 8 and all(isinstance(x, (int, float)) for x in v):
+        return ", ".join(_fmt(float(x)) for x in v)
     if isinstance(v, (list, tuple)) and len(v) > 8:
         return f"[{len(v)} values]"
     return str(v)
@@ -52,8 +85,10 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
     """Write report.md and report.html in ``root`` from the stages' metrics.json and figures/index.json."""
     root = Path(root)
     metrics = _load_metrics(root)
-    idx_path = root / "figures" / "index.json"
-    index = json.loads(idx_path.read_text()) if idx_path.exists() else {"made": {}, "not_made": {}}
+    from .figures import write_index
+
+    (root / "figures").mkdir(parents=True, exist_ok=True)
+    index = write_index(scene, root)
     lines = [f"# rollcomp report: {scene.name}", "",
              f"Scene `{scene.name}`, fidelity **{scene.fidelity}**. {scene.description.strip()}", ""]
     lines += ["## Key metrics", "", "| quantity | value | unit |", "|---|---|---|"]
@@ -61,8 +96,10 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
         if key in metrics.get(stage, {}):
             lines.append(f"| {label} | {_fmt(metrics[stage][key])} | {unit} |")
     for stage in ("dem", "cg", "fem"):
-        if "wall_time_s" in metrics.get(stage, {}):
-            lines.append(f"| wall time, {stage} | {_fmt(metrics[stage]['wall_time_s'])} | s |")
+        m = metrics.get(stage, {})
+        wt = m.get("wall_time_s", m.get("wall_time_march_s"))
+        if wt is not None:
+            lines.append(f"| wall time, {stage} | {_fmt(wt)} | s |")
     missing_stages = [s for s in ("dem", "cg", "fem") if s not in metrics]
     if missing_stages:
         lines += ["", f"Stages without results: {', '.join(missing_stages)}."]
@@ -74,6 +111,7 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
         lines += ["Figures not made:", ""]
         lines += [f"- {n}: {why}" for n, why in index["not_made"].items()]
         lines.append("")
+    limitations = list(limitations or []) + caveats(scene, metrics)
     if limitations:
         lines += ["## What this scene cannot reproduce", ""] + [f"- {x}" for x in limitations] + [""]
     lines += ["## All metrics", ""]

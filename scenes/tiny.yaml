@@ -19,7 +19,7 @@ device:
   screw: {length: 0.039, pitch: 0.0195, flight_thickness: 0.005, blade_radius: 0.0175, shaft_radius: 0.0095,
           casing_radius: 0.0225, omega_rpm: 192.0, rotation: clockwise}
   chamber: {width: 0.05, taper_length: 0.005}
-  rolls: {diameter: 0.06, width: 0.03, gap_dem: 0.008, gap_fem: 0.002, omega_rpm: 40.0}
+  rolls: {diameter: 0.06, width: 0.03, gap_dem: 0.008, gap_fem: 0.0045, omega_rpm: 40.0}
   hopper: {z_start: 0.0, length: 0.018, width: 0.032, height: 0.04}
   planes: {z0: 0.028, z1: 0.039, z2: 0.0455, z3: 0.0598, z4: 0.074}
 particles: {density: 1560.0, radius: 0.002, polydispersity: 0.10, youngs_modulus: 1.0e6, poisson: 0.30}
@@ -42,4 +42,4 @@ cg:
 fem:
   mesh: {size: 0.004, refinement: 0.5}
   steps_per_period: 24   # the staggered FEM step is unstable at T_S/12 (docs/fem-flow.md)
-  n_periods: 1.0
+  n_periods: 3.0        # the nip needs ~2 periods to reach its periodic state (mass balance)

@@ -340,7 +340,7 @@ class B050HRun:
                         t_end = t_gather + d.gathering_periods * self.T_S
                         self._event("gathering", t, until=t_end)
                 elif phase == "gathering":
-                    if t >= t_end - 0.5 * self.out_dt:
+                    if t >= t_end - 1e-6 * self.out_dt:   # first output time at or after the end: CG needs the whole window
                         self._event("end", t)
                         break
                 if self.wall_budget is not None and time.perf_counter() - wall0 > self.wall_budget:

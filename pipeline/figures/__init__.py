@@ -12,7 +12,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["FIGURES", "Figure", "make_all", "make_one", "caption"]
+__all__ = ["FIGURES", "Figure", "make_all", "make_one", "caption", "write_index"]
 
 
 @dataclass(frozen=True)
@@ -96,9 +96,29 @@ def make_all(scene, root: Path, only: list[str] | None = None) -> tuple[list[Pat
             made.append(make_one(name, scene, root))
         except (FileNotFoundError, LookupError) as exc:
             skipped.append((name, str(exc)))
-    index = {"scene": scene.name, "fidelity": scene.fidelity,
-             "made": {p.stem: FIGURES[p.stem].title for p in made},
-             "not_made": {n: why for n, why in skipped}}
     (root / "figures").mkdir(parents=True, exist_ok=True)
-    (root / "figures" / "index.json").write_text(json.dumps(index, indent=2) + "\n")
+    write_index(scene, root, {n: why for n, why in skipped})
     return made, skipped
+
+
+def write_index(scene, root: Path, not_made: dict | None = None) -> dict:
+    """``figures/index.json``: every figure file present (with its title) and why the others are missing.
+
+    Rebuilt from the files on disk, so per-figure runs (the Snakemake ``figure`` rule) never lose each other's
+    entries."""
+    fdir = Path(root) / "figures"
+    idx_path = fdir / "index.json"
+    old = {}
+    if idx_path.exists():
+        try:
+            old = json.loads(idx_path.read_text()).get("not_made", {})
+        except (json.JSONDecodeError, AttributeError):
+            old = {}
+    made = {n: f.title for n, f in FIGURES.items() if (fdir / f"{n}.png").exists()}
+    why = {**old, **(not_made or {})}
+    index = {"scene": scene.name, "fidelity": scene.fidelity, "made": made,
+             "not_made": {n: w for n, w in why.items() if n not in made}}
+    tmp = fdir / f".index.json.tmp-{os.getpid()}"
+    tmp.write_text(json.dumps(index, indent=2) + "\n")
+    os.replace(tmp, idx_path)
+    return index

@@ -15,11 +15,21 @@ ROLLCOMP = "rollcomp --results results"
 _DUMP = SCENE.model_dump(mode="json")
 
 
-def scene_values(*paths):
-    """The scene values at the given dotted key paths, as one canonical JSON string (a rule's params)."""
+def scene_values(*paths, exclude=()):
+    """The scene values at the given dotted key paths, as one canonical JSON string (a rule's params);
+    ``exclude``: dotted paths below them that the rule does not read."""
+    import copy
+
+    dump = copy.deepcopy(_DUMP)
+    for path in exclude:
+        node, parts = dump, path.split(".")
+        for part in parts[:-1]:
+            node = node.get(part, {}) if isinstance(node, dict) else {}
+        if isinstance(node, dict):
+            node.pop(parts[-1], None)
     out = {}
     for path in paths:
-        node = _DUMP
+        node = dump
         for part in path.split("."):
             node = node.get(part) if isinstance(node, dict) else None
         out[path] = node
@@ -28,7 +38,7 @@ def scene_values(*paths):
 
 # What each stage reads from the scene (upstream values reach a stage through its input files).
 DEM_VALUES = scene_values("seed", "gravity", "device", "particles", "walls", "contacts", "effects.dem", "dem",
-                          "cg.width_factor", "cg.plane_z")
+                          "cg.width_factor", "cg.plane_z", exclude=("device.rolls.gap_fem",))
 CG_VALUES = scene_values("cg", "device.screw.omega_rpm", "device.screw.rotation", "device.planes")
 FEM_VALUES = scene_values("fem", "effects.fem", "device.rolls", "device.planes.z1", "particles.density")
 FIG_VALUES = scene_values("name", "fidelity", "description")
