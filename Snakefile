@@ -4,10 +4,12 @@
 # Every rule calls the per-stage CLI (rollcomp dem|cg|fem|figures|report SCENE), so each stage also runs by hand.
 # The scene values a rule depends on are its params: changing one reruns exactly the rules it affects.
 
+from pathlib import Path
+
 from snakemake.utils import validate
 
-configfile: "config/default.yaml"
-validate(config, "workflow/schemas/config.schema.yaml")
+configfile: str(Path(workflow.basedir) / "config" / "default.yaml")
+validate(config, str(Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"))
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/dem.smk"

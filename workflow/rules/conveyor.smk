@@ -9,7 +9,7 @@ import sys as _sys
 
 from dem.scenes.conveyor import SWEEPS as CONVEYOR_SWEEPS, sweep_args as _conv_args, sweep_points as _conv_points
 
-CONVEYOR_SCENE = config.get("conveyor_scene", "scenes/conveyor_ch2.yaml")
+CONVEYOR_SCENE = config.get("conveyor_scene", str(Path(workflow.basedir) / "scenes" / "conveyor_ch2.yaml"))
 try:
     _CONV = load_scene(CONVEYOR_SCENE)
 except SceneError as exc:
