@@ -21,7 +21,8 @@ def test_dry_run_plans_every_point(tmp_path, variant):
                   f'include: "{ROOT}/workflow/rules/conveyor.smk"\n')
     env = dict(os.environ)
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    r = subprocess.run([str(SNAKEMAKE), "-n", "--nolock", "-c2", "-s", str(sf), "-d", str(ROOT), f"conveyor_{variant}"],
+    r = subprocess.run([str(SNAKEMAKE), "-n", "--nolock", "-c2", "-s", str(sf), "-d", str(ROOT), f"conveyor_{variant}",
+                        "--config", f"conveyor_scene={ROOT}/scenes/conveyor_ch2.yaml"],
                        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     out = r.stdout + r.stderr
     assert r.returncode == 0, out[-3000:]

@@ -5,6 +5,7 @@
 # One settled bed per (variant, shaft radius) is cut at every ε of that shaft (as the thesis fills, settles, cuts).
 # Needs common.smk (scene_values conventions); sweep definitions live in dem.scenes.conveyor.SWEEPS.
 import shlex as _shlex
+from pathlib import Path
 import sys as _sys
 
 from dem.scenes.conveyor import SWEEPS as CONVEYOR_SWEEPS, sweep_args as _conv_args, sweep_points as _conv_points
