@@ -12,7 +12,7 @@ PYTEST_ARGS ?=
 .PHONY: venv demo test verify dry-run gallery clean-venv help
 
 help:
-	@echo "make demo    - set up $(VENV) and run $(SCENE) through the pipeline"
+	@echo "make demo    - set up $(VENV) and run $(SCENE) through the whole workflow (Snakemake)"
 	@echo "make test    - set up $(VENV) and run the test suite"
 	@echo "make verify  - rollcomp verify all --quick"
 	@echo "make gallery - regenerate the README figure gallery from the quick scene"
@@ -32,8 +32,11 @@ $(STAMP): pyproject.toml constraints.txt
 	"$(PY)" -m pip install -q -c constraints.txt -e ".[test]"; \
 	touch "$(STAMP)"
 
+# The whole workflow (dem -> cg -> fem -> figures -> report) through Snakemake; reruns only what changed.
 demo: $(STAMP)
-	$(VENV)/bin/rollcomp run $(SCENE)
+	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/snakemake -c2 --config scene=$(SCENE)
+	@$(VENV)/bin/python -c "from pipeline.scene import load_scene; n = load_scene('$(SCENE)').name; \
+	print(f'report: results/{n}/report.md (and .html); figures in results/{n}/figures/')"
 
 test: $(STAMP)
 	$(PY) -m pytest -q $(PYTEST_ARGS)
