@@ -6,6 +6,10 @@ velocity, volume fraction, count). Then ``phase`` (averaging over screw periods,
 ``diagnostics`` (throughput deviation, cylindrical profiles, plane time series) and ``keys`` (Keys
 bicubic transfer to FEM inlet nodes, eq. 3.14). ``stage.run`` is the pipeline entry.
 """
+from pipeline.numba_threads import use_safe_threading_layer
+
+use_safe_threading_layer()
+
 from .fields import SnapshotFields, coarse_grain, coarse_grain_arrays, velocity_from_densities
 from .grid import PlaneGrid, check_width, thesis_grid
 from .keys import InletInterpolator, interp1d, interp2d, keys_kernel

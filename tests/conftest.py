@@ -1,4 +1,8 @@
 """Shared test fixtures: paths of the repository and its scenes."""
+import os
+
+# Numba's TBB layer hangs at interpreter exit here (pipeline/numba_threads.py); set before anything imports numba.
+os.environ.setdefault("NUMBA_THREADING_LAYER", "workqueue")
 from pathlib import Path
 
 import pytest

@@ -1,0 +1,34 @@
+"""The stage packages select a threading layer that exits cleanly (pipeline/numba_threads.py)."""
+import os
+import subprocess
+import sys
+
+CODE = """
+import dem
+import numba
+from numba import njit, prange
+
+@njit(parallel=True)
+def f(n):
+    s = 0.0
+    for i in prange(n):
+        s += i
+    return s
+
+assert f(1000) == 499500.0
+print(numba.threading_layer())
+"""
+
+
+def test_parallel_kernel_runs_on_workqueue_and_the_process_exits():
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
+    r = subprocess.run([sys.executable, "-c", CODE], env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "workqueue"
+
+
+def test_user_choice_is_respected():
+    env = dict(os.environ, NUMBA_THREADING_LAYER="omp")
+    r = subprocess.run([sys.executable, "-c", CODE], env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "omp"
