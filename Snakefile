@@ -17,6 +17,7 @@ include: "workflow/rules/cg.smk"
 include: "workflow/rules/fem.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/study.smk"
 include: "workflow/rules/conveyor.smk"
 
 
