@@ -249,7 +249,9 @@ def run_study(scene, root: Path, stages=("dem", "cg", "fem"), quick: bool = Fals
 
 
 def _slug(s: str) -> str:
-    return "".join(c if c.isalnum() or c in ".-" else "_" for c in s).strip("_")[:40]
+    """ASCII file-name part (scene names allow [A-Za-z0-9_.-] only)."""
+    s = s.replace("Δ", "D").replace("α", "alpha").replace("ε", "eps")
+    return "".join(c if (c.isascii() and c.isalnum()) or c in ".-" else "_" for c in s).strip("_")[:40]
 
 
 def _read_csv(csv_path: Path) -> list[dict]:

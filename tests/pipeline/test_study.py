@@ -58,3 +58,16 @@ def test_fem_ladder_with_synthetic_runner(tmp_path):
     assert (tmp_path / "study" / "accuracy_cost_fem.png").exists()
     md = write_markdown(csv_path, tmp_path / "ac.md", scene)
     assert "mesh size" in md.read_text()
+
+
+def test_every_rung_name_is_a_valid_scene_name():
+    from pipeline.study import _rung_scene, _slug
+    scene = load_scene(ROOT / "scenes" / "tiny.yaml")
+    base = scene.model_dump(mode="json")
+    for lad in ladders(scene):
+        for rung in lad.rungs:
+            name = f"{scene.name}__{lad.stage}__{_slug(lad.knob)}__{_slug(rung.label)}"
+            try:
+                _rung_scene(base, rung, name)
+            except ValueError as exc:
+                assert "name" not in str(exc).split(";")[0], exc   # only physics may reject a rung, never the name
