@@ -98,8 +98,9 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         Ladder("fem", "time steps per period", [Rung(f"{n}/T_S", {"fem.steps_per_period": n}) for n in
                                                 ((48, 24, 12) if not quick else (24, 12))],
                ("peak_pressure", "density_mean", "density_amplitude")),
-        Ladder("fem", "regularising strain rate ε̇0", [Rung(f"eps0={e:.0e}", {"fem.strain_rate_reg": e}) for e in
-                                                      ((1e-4, 1e-3, 1e-2) if not quick else (1e-3, 1e-2))],
+        Ladder("fem", "regularising strain rate ε̇0", [Rung(f"eps0={e:.2g}", {"fem.strain_rate_reg": e}) for e in
+                                                      ((scene.fem.strain_rate_reg * f for f in (1, 2, 4)) if not quick
+                                                       else (scene.fem.strain_rate_reg * f for f in (1, 4)))],
                ("peak_pressure", "density_mean", "density_amplitude")),
         Ladder("fem", "DPC transition α", [Rung(f"alpha={a}", {"fem.alpha": a}) for a in (0.01, 0.03, 0.05)],
                ("peak_pressure", "density_mean", "density_amplitude")),
