@@ -1,4 +1,4 @@
-"""Packaged material data of the FEM stage (read with ``importlib.resources``; never from ``/work/shared``).
+"""Packaged material data of the FEM stage (read with ``importlib.resources``; never from the developers' shared folder).
 
 - ``mcc_ph102_dpc.csv``: density-dependent DPC parameters d, beta, R of MCC Avicel PH-102.
 - ``mcc_ph102_cap_hardening.csv``: cap hardening Pb against plastic volumetric strain ln(RD/0.30).
