@@ -237,18 +237,20 @@ def _json_default(o):
 
 
 def cmd_study(args) -> int:
+    from .study import STAGES as STUDY_STAGES
     from .study import run_base_stage, run_study, write_markdown
 
     scene = _load(args.scene)
     stages = tuple(args.stages.split(","))
-    bad = [s for s in stages if s not in STAGES]
+    bad = [s for s in stages if s not in STUDY_STAGES]
     if bad:
-        raise UsageError(f"--stages: unknown stage(s) {', '.join(bad)}; allowed: {', '.join(STAGES)}")
-    for st in stages:
+        raise UsageError(f"--stages: unknown stage(s) {', '.join(bad)}; allowed: {', '.join(STUDY_STAGES)}")
+    for st in ({"pipeline": "fem"}.get(s, s) for s in stages):
         if not stage_available(st):
             raise UsageError(f"stage {st!r} is not built yet; the study needs it")
     root = results_dir(scene, args.results)
-    needed = {"dem": ["dem", "cg"], "cg": ["dem"], "fem": ["dem", "cg"]}   # dem: the base run is the noise floor
+    needed = {"dem": ["dem", "cg"], "cg": ["dem"], "fem": ["dem", "cg"],  # dem: the base run is the noise floor
+              "pipeline": ["dem", "cg"]}
     for st in stages:  # upstream outputs of the base scene, reused by the CG and FEM ladders
         for up in needed.get(st, []):
             if not (root / up / "metrics.json").exists():
@@ -346,7 +348,8 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Run the fidelity ladders of a scene and record error against wall time.")
     st.add_argument("study", choices=["accuracy-cost"])
     st.add_argument("scene", help="base scene file")
-    st.add_argument("--stages", default="dem,cg,fem", help="comma-separated stages whose ladders run")
+    st.add_argument("--stages", default="dem,cg,fem,pipeline", help="comma-separated stages whose ladders run "
+                    "(pipeline: the ribbon density map end to end, on the DEM ladders' runs)")
     st.add_argument("--quick", action="store_true", help="two rungs per ladder")
     st.add_argument("--ladders", default=None, help="comma-separated parts of knob names: run only those ladders "
                                                     "(rungs already in the study folder are read back, not rerun)")

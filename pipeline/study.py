@@ -43,11 +43,16 @@ import numpy as np
 import yaml
 
 __all__ = ["Rung", "Ladder", "ladders", "run_study", "write_markdown", "apply_overrides", "field_error",
-           "noise_floor", "period_split_floor", "mark_noise", "FIELDS"]
+           "noise_floor", "period_split_floor", "mark_noise", "guard_limit", "FIELDS"]
 
 FIELDS = ["stage", "knob", "rung", "preset", "wall_time_s", "cpu_time_s", "load_avg", "output", "value", "error",
           "noise_floor", "status"]
 SEED_KNOB = "realisation (seed)"
+PRESET_KNOB = "preset (end to end)"
+DEM_THROUGH_FEM_KNOB = "DEM knob through the FEM"
+FEM_OUTPUTS = ("peak_pressure", "density_mean", "density_amplitude", "ribbon_map")
+PIPELINE_OUTPUTS = ("ribbon_map", "density_mean", "peak_pressure")
+STAGES = ("dem", "cg", "fem", "pipeline")
 
 
 @dataclass
@@ -83,6 +88,7 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
     r = scene.particles.radius
     dt0 = scene.dem.dt
     Y0 = scene.particles.youngs_modulus
+    h_fem, n_fem = scene.fem.mesh.size, scene.fem.n_periods
     out = [
         Ladder("dem", SEED_KNOB, [Rung(f"seed={scene.seed}", {}), Rung(f"seed={scene.seed + 1}",
                                                                        {"seed": scene.seed + 1})],
@@ -91,11 +97,12 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         Ladder("dem", "time step dt", [Rung(f"dt={dt0 * f:.2g}", {"dem.dt": dt0 * f}, "quick" if f == 1 else None)
                                        for f in ((0.25, 0.5, 1.0) if not quick else (0.5, 1.0))],
                ("throughput", "inlet_vz", "inlet_vz_mean", "vx_amplitude")),
-        Ladder("dem", "Young's modulus (dt scaled as Y^-1/2)",
-               [Rung(f"Y={Y:.0e}", {"particles.youngs_modulus": Y, "dem.dt": dt0 * math.sqrt(Y0 / Y)})
+        Ladder("dem", "Young's modulus (dt scaled with the guard)",
+               [Rung(f"Y={Y:.0e}", _youngs_overrides(scene, Y))
                 for Y in ((Y0 * 100, Y0 * 10, Y0) if not quick else (Y0 * 10, Y0))],
                ("throughput", "inlet_vz", "inlet_vz_mean", "vx_amplitude"),
-               "Softer particles allow a larger dt (t_contact ~ Y^-2/5, t_Rayleigh ~ Y^-1/2)."),
+               "Softer particles allow a larger dt: every rung runs at the base dt's fraction of the time-step "
+               "guard min(0.6 t_R, 0.15 t_H) (t_H ~ Y^-2/5 binds on quick, t_R ~ Y^-1/2 above ~1e9 Pa)."),
         Ladder("dem", "particle radius", [Rung(f"r={r * f * 1e3:.2f}mm", {"particles.radius": r * f})
                                           for f in ((0.8, 0.9, 1.0) if not quick else (0.9, 1.0))],
                ("throughput", "inlet_vz", "inlet_vz_mean", "vx_amplitude"),
@@ -117,22 +124,63 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         Ladder("fem", "mesh size", [Rung(f"h={h * 1e3:.1f}mm", {"fem.mesh.size": h}) for h in
                                     ((scene.fem.mesh.size / 2, scene.fem.mesh.size / 1.4, scene.fem.mesh.size)
                                      if not quick else (scene.fem.mesh.size / 1.4, scene.fem.mesh.size))],
-               ("peak_pressure", "density_mean", "density_amplitude")),
+               FEM_OUTPUTS),
         Ladder("fem", "time steps per period", [Rung(f"{n}/T_S", {"fem.steps_per_period": n}) for n in
                                                 ((48, 24, 12) if not quick else (24, 12))],
-               ("peak_pressure", "density_mean", "density_amplitude")),
+               FEM_OUTPUTS),
         Ladder("fem", "regularising strain rate ε̇0", [Rung(f"eps0={e:.2g}", {"fem.strain_rate_reg": e}) for e in
                                                       ((scene.fem.strain_rate_reg * f for f in (1, 2, 4)) if not quick
                                                        else (scene.fem.strain_rate_reg * f for f in (1, 4)))],
-               ("peak_pressure", "density_mean", "density_amplitude")),
+               FEM_OUTPUTS),
         Ladder("fem", "simulated periods", [Rung(f"{n:g} T_S", {"fem.n_periods": n}) for n in
                                             (2 * scene.fem.n_periods, scene.fem.n_periods)],
-               ("peak_pressure", "density_mean", "density_amplitude"),
+               FEM_OUTPUTS,
                "Is the nip in its periodic state at the end of the run? (outputs are taken over the last third)"),
         Ladder("fem", "DPC transition α", [Rung(f"alpha={a}", {"fem.alpha": a}) for a in (0.01, 0.03, 0.05)],
-               ("peak_pressure", "density_mean", "density_amplitude")),
+               FEM_OUTPUTS),
+        # the whole pipeline: the ribbon density map at the gap (x across the roll width × phase of the last screw
+        # period) against wall time; times of these rows are the whole pipeline's (reused upstream runs included)
+        Ladder("pipeline", PRESET_KNOB,
+               [Rung("reference", {"fem.mesh.size": h_fem / 2, "fem.n_periods": 4 * n_fem}),
+                Rung("standard", {"fem.mesh.size": float(f"{h_fem / 1.4:.3g}"), "fem.n_periods": 4 * n_fem},
+                     "standard"),
+                Rung("quick", {}, "quick")],
+               PIPELINE_OUTPUTS,
+               "FEM fidelity of the presets on this scene's DEM run (the DEM part of a preset is the knob below)."),
+        Ladder("pipeline", DEM_THROUGH_FEM_KNOB,
+               [Rung("scene", {}), Rung(f"seed={scene.seed + 1}", {"seed": scene.seed + 1}),
+                Rung(f"dt={dt0 * 0.5:.2g}", {"dem.dt": dt0 * 0.5}),
+                Rung(f"Y={Y0 * 10:.0e}", _youngs_overrides(scene, Y0 * 10)),
+                Rung("mesh walls", {"effects.dem.walls": "mesh"})],
+               PIPELINE_OUTPUTS,
+               "Each DEM ladder's rung (reused, never rerun here) through the scene's CG and FEM: what a DEM knob "
+               "moves in the ribbon; the seed rung is the noise floor of these outputs."),
     ]
     return [lad for lad in out if len(lad.rungs) >= 2]
+
+
+def _youngs_overrides(scene, Y: float) -> dict:
+    """Young's modulus Y with dt at the base dt's fraction of the time-step guard (3 significant digits)."""
+    dt = scene.dem.dt * guard_limit(scene, Y) / guard_limit(scene, scene.particles.youngs_modulus)
+    return {"particles.youngs_modulus": Y, "dem.dt": float(f"{dt:.3g}")}
+
+
+def guard_limit(scene, youngs: float | None = None) -> float:
+    """The DEM time-step guard min(0.6 t_R, 0.15 t_H) (s) of the scene's smallest particle (r (1 − polydispersity))
+    with Young's modulus ``youngs`` (default the scene's), at v_max = 1 m/s (dem/timestep.py, docs/dem-engine.md):
+    t_R = π r sqrt(ρ/G)/(0.1631 ν + 0.8766), t_H = 2.87 (m*²/(R* Y*² v))^(1/5) over particle–particle
+    (R* = r/2, m* = m/2, Y* = Y/(2(1 − ν²))) and particle–wall (R* = r, m* = m) pairs."""
+    from dem.timestep import HERTZ_FRACTION, RAYLEIGH_FRACTION, hertz_time, rayleigh_time
+
+    p = scene.particles
+    Y = float(p.youngs_modulus if youngs is None else youngs)
+    r = p.radius * (1.0 - p.polydispersity)
+    nu, rho = p.poisson, p.density
+    m = rho * 4.0 / 3.0 * math.pi * r ** 3
+    y_pp = Y / (2.0 * (1.0 - nu ** 2))
+    y_pw = 1.0 / ((1.0 - nu ** 2) / Y + (1.0 - scene.walls.poisson ** 2) / scene.walls.youngs_modulus)
+    t_h = min(hertz_time(m / 2.0, r / 2.0, y_pp, 1.0), hertz_time(m, r, y_pw, 1.0))
+    return min(RAYLEIGH_FRACTION * rayleigh_time(r, rho, Y, nu), HERTZ_FRACTION * t_h)
 
 
 # --------------------------------------------------------------------------------------------- outputs
@@ -144,8 +192,35 @@ def field_error(field: np.ndarray, ref: np.ndarray, mask: np.ndarray | None = No
     return float(np.sqrt(np.sum((f[m] - g[m]) ** 2)) / den) if den > 0 else float("nan")
 
 
-def extract_outputs(root: Path) -> dict[str, Any]:
-    """The study outputs of one rung's results folder (whatever of them its files allow)."""
+def _last_period(times, dens, period: float):
+    """(phase t mod T, density rows) of the samples in the last screw period T of a ribbon map (nt, nx)."""
+    t = np.asarray(times, float)
+    sel = t > t[-1] - period * (1 - 1e-9)
+    return np.mod(t[sel], period), np.asarray(dens, float)[sel]
+
+
+def ribbon_map_error(rib, ref, period: float) -> float:
+    """Relative L2 difference of two ribbon density maps ρ_gap(x, t*) over the last screw period T.
+
+    ``rib``, ``ref``: (x, times, density_gap) of nip.h5. Each map's last period is taken by phase t* = t mod T
+    (the CG inlet, hence the FEM's forcing, is periodic in t with period T, so maps of runs of different length are
+    compared at the same screw phase); ``rib`` is interpolated linearly onto the reference's x nodes and
+    (periodically) its phases:  e = ‖ρ − ρ_ref‖₂ / ‖ρ_ref‖₂ over the reference's (phase, x) samples."""
+    xa, ta, da = rib
+    xr, tr, dr = ref
+    pa, Da = _last_period(ta, da, period)
+    pr, Dr = _last_period(tr, dr, period)
+    Dx = np.array([np.interp(xr, xa, row) for row in Da])                 # onto the reference's x
+    order = np.argsort(pa)
+    D = np.array([np.interp(pr, pa[order], Dx[order, j], period=period) for j in range(Dx.shape[1])]).T
+    den = float(np.sqrt(np.sum(Dr ** 2)))
+    return float(np.sqrt(np.sum((D - Dr) ** 2)) / den) if den > 0 else float("nan")
+
+
+def extract_outputs(root: Path, period: float | None = None) -> dict[str, Any]:
+    """The study outputs of one rung's results folder (whatever of them its files allow).
+
+    ``period``: the screw period T (s), for the ribbon map's last period (default: a third of the FEM run)."""
     out: dict[str, Any] = {}
     tp = root / "dem" / "throughput.h5"
     if tp.exists():
@@ -174,6 +249,10 @@ def extract_outputs(root: Path) -> dict[str, Any]:
         out["density_mean"] = float(n.density_gap[last].mean())
         dA = n.density_A[last]
         out["density_amplitude"] = float((dA.max() - dA.min()) / 2)
+        T = float(period) if period else (n.times[-1] - n.times[0]) / 3
+        out["_ribbon"] = (np.asarray(n.x, float), np.asarray(n.times, float), np.asarray(n.density_gap, float))
+        out["_period"] = T
+        out["ribbon_map"] = float(_last_period(n.times, n.density_gap, T)[1].mean())   # its mean (value column)
     return out
 
 
@@ -242,6 +321,11 @@ def _rung_rows(lad: Ladder, rung: Rung, i: int, outs: dict, ref_out: dict, timin
             err = 0.0 if i == 0 else _inlet_error(outs["_inlet"], ref_out["_inlet"], mean=mean)
             vz = outs["_inlet"].velocity[..., 2]
             val = float(np.abs(_phase_mean(outs["_inlet"]) if mean else vz).max())
+        elif q == "ribbon_map":
+            if "_ribbon" not in outs or "_ribbon" not in ref_out:
+                continue
+            val = outs[q]
+            err = 0.0 if i == 0 else ribbon_map_error(outs["_ribbon"], ref_out["_ribbon"], ref_out["_period"])
         else:
             if q not in outs or q not in ref_out:
                 continue
@@ -258,7 +342,51 @@ def _is_base(base_data: dict, rung: Rung) -> bool:
     return apply_overrides(base_data, rung.overrides) == base_data
 
 
-_CHAIN = {"dem": ["dem", "cg"], "cg": ["cg"], "fem": ["fem"]}
+_CHAIN = {"dem": ["dem", "cg"], "cg": ["cg"], "fem": ["fem"], "pipeline": ["dem", "cg", "fem"]}
+
+
+def _first_stage(overrides: dict) -> str:
+    """The first stage a set of scene overrides changes ("fem" when none does)."""
+    keys = list(overrides)
+    if any(not k.startswith(("cg.", "fem.", "effects.fem.")) for k in keys):
+        return "dem"
+    return "cg" if any(k.startswith("cg.") for k in keys) else "fem"
+
+
+def _timing_of(path: Path, stages) -> tuple[float, float]:
+    """(wall, CPU) seconds of the given stages of the base run (``study/base_timing.json``) or of a rung folder's
+    ``rung.json`` (stages ignored: a rung's record covers its whole chain)."""
+    if path.name == "rung.json":
+        rec = json.loads(path.read_text())
+        return float(rec["wall_time_s"]), float(rec["cpu_time_s"])
+    rec = json.loads(path.read_text()) if path.exists() else {}
+    return (sum(float(rec.get(st, {}).get("wall_time_s", float("nan"))) for st in stages),
+            sum(float(rec.get(st, {}).get("cpu_time_s", float("nan"))) for st in stages))
+
+
+def _plan(lad: Ladder, rung: Rung, root: Path, study: Path):
+    """(stages to run, {upstream stage: folder to link}, (wall, CPU) of the reused upstream runs) of one rung, or
+    None when a pipeline rung needs a DEM run that no DEM ladder rung in ``study`` holds (pipeline rungs never
+    run the DEM themselves: the DEM ladders do)."""
+    if lad.stage != "pipeline":
+        up = {"dem": [], "cg": ["dem"], "fem": ["dem", "cg"]}[lad.stage]
+        return _CHAIN[lad.stage], {u: root / u for u in up}, (0.0, 0.0)
+    first = _first_stage(rung.overrides)
+    bt = root / "study" / "base_timing.json"
+    if first == "fem":
+        return ["fem"], {"dem": root / "dem", "cg": root / "cg"}, _timing_of(bt, ["dem", "cg"])
+    if first == "cg":
+        return ["cg", "fem"], {"dem": root / "dem"}, _timing_of(bt, ["dem"])
+    dem_part = {k: v for k, v in rung.overrides.items() if not k.startswith(("cg.", "fem.", "effects.fem."))}
+    want = json.loads(json.dumps(dem_part))
+    for rec in sorted(study.glob("*__dem__*/rung.json")):
+        r = json.loads(rec.read_text())
+        if r.get("status") == "ok" and r.get("overrides") == want and (rec.parent / "dem" / "metrics.json").exists():
+            cg_changed = any(k.startswith("cg.") for k in rung.overrides)
+            chain = ["cg", "fem"] if cg_changed else ["fem"]
+            src = {"dem": rec.parent / "dem"} | ({} if cg_changed else {"cg": rec.parent / "cg"})
+            return chain, src, _timing_of(rec, [])
+    return None
 
 
 def _base_done(root: Path, stage: str) -> bool:
@@ -295,7 +423,17 @@ def run_base_stage(stage: str, scene, root: Path, runner: Callable) -> None:
     bt.write_text(json.dumps(rec, indent=1) + "\n")
 
 
-def run_study(scene, root: Path, stages=("dem", "cg", "fem"), quick: bool = False,
+def _screw_period(scene) -> float | None:
+    """T_S = 60/ω_S (s) of the scene's screw (the CG phase-average period), None where the device has none."""
+    try:
+        from coarse_grain.stage import settings_from_scene
+
+        return float(settings_from_scene(scene).period)
+    except Exception:  # noqa: BLE001 - a device without a screw: the ribbon map falls back to a third of the run
+        return None
+
+
+def run_study(scene, root: Path, stages=STAGES, quick: bool = False,
               runner: Callable | None = None, log=print, only: tuple[str, ...] | None = None,
               resume: bool = True, noise: bool = True) -> Path:
     """Run every ladder of ``stages``; write ``accuracy_cost.csv`` and the plots; return the CSV path.
@@ -312,6 +450,7 @@ def run_study(scene, root: Path, stages=("dem", "cg", "fem"), quick: bool = Fals
 
     runner = runner or (lambda st, sc, rr: cli._run_stage(st, sc, rr))
     base_data = scene.model_dump(mode="json")
+    period = _screw_period(scene)
     study = root / "study"
     study.mkdir(parents=True, exist_ok=True)
     csv_path = study / "accuracy_cost.csv"
@@ -344,24 +483,30 @@ def run_study(scene, root: Path, stages=("dem", "cg", "fem"), quick: bool = Fals
                 prev = _reuse_base(root, rroot, lad.stage, rung)         # the base run is this rung: no rerun
                 done.write_text(json.dumps(prev, indent=1, default=float) + "\n")
             if prev is None:
+                plan = _plan(lad, rung, root, study)
+                if plan is None:
+                    log(f"study: rung {rung.label} of {lad.knob!r} skipped: no finished DEM ladder rung with its "
+                        f"overrides {rung.overrides} in {study} (run the DEM ladders first)")
+                    continue
+                chain, sources, (up_wall, up_cpu) = plan
                 rroot.mkdir(parents=True, exist_ok=True)
                 (rroot / "scene.yaml").write_text(text)
-                upstream = {"dem": [], "cg": ["dem"], "fem": ["dem", "cg"]}[lad.stage]
-                for up in upstream:                       # reuse the base run's upstream outputs
-                    src, dst = root / up, rroot / up
+                for up, src in sources.items():           # reuse the upstream outputs (base run or DEM rung)
+                    dst = rroot / up
                     if not dst.exists() and src.exists():
                         os.symlink(src.resolve(), dst, target_is_directory=True)
                 t0, c0, l0 = time.perf_counter(), _cpu_time(), os.getloadavg()[0]
                 status = "ok"
                 try:
-                    chain = {"dem": ["dem", "cg"], "cg": ["cg"], "fem": ["fem"]}[lad.stage]
                     for st in chain:
                         runner(st, rscene, rroot)
                 except Exception as exc:  # a failing rung is a result too (e.g. the guard refused the dt)
                     log(f"study: rung {rung.label} of {lad.knob!r} failed: {exc}")
                     status = f"failed: {str(exc).splitlines()[0][:120]}"
-                prev = dict(overrides=rung.overrides, wall_time_s=time.perf_counter() - t0,
-                            cpu_time_s=_cpu_time() - c0, load_avg=0.5 * (l0 + os.getloadavg()[0]), status=status)
+                prev = dict(overrides=rung.overrides, wall_time_s=time.perf_counter() - t0 + up_wall,
+                            cpu_time_s=_cpu_time() - c0 + up_cpu, load_avg=0.5 * (l0 + os.getloadavg()[0]),
+                            status=status, ran=chain, reused={k: v.parent.name for k, v in sources.items()},
+                            upstream_wall_time_s=up_wall, upstream_cpu_time_s=up_cpu)
                 done.write_text(json.dumps(prev, indent=1, default=float) + "\n")
             timing = {k: prev[k] for k in ("wall_time_s", "cpu_time_s", "load_avg")}
             if prev["status"] != "ok":
@@ -369,7 +514,7 @@ def run_study(scene, root: Path, stages=("dem", "cg", "fem"), quick: bool = Fals
                                  **timing, output="", value="", error="", noise_floor="", status=prev["status"]))
                 _write_rows(csv_path, rows)
                 continue
-            outs = extract_outputs(rroot)
+            outs = extract_outputs(rroot, period)
             missing = [r.label for r in lad.rungs[:i]] if ref_out is None else []
             if ref_out is None:
                 ref_out, i = outs, 0
@@ -469,26 +614,32 @@ def noise_floor(scene, root: Path, workdir: Path) -> list[dict]:
                          ("vx_amplitude", floor_amp))]
 
 
+def _is_floor_row(r: dict) -> bool:
+    """A row that measures noise: the period split, the DEM seed rung, the seed rung carried through the FEM."""
+    if r["status"].startswith("reference") or r["error"] in ("", None):
+        return False
+    return (r["stage"] == "dem" and r["knob"] in ("noise floor", SEED_KNOB)) or \
+        (r["stage"] == "pipeline" and r["knob"] == DEM_THROUGH_FEM_KNOB and r["rung"].startswith("seed="))
+
+
 def mark_noise(rows: list[dict]) -> list[dict]:
-    """Set ``noise_floor`` on every DEM rung row (the largest floor of its output: period split, seed) and the
-    status ``below noise`` where its error is below that floor."""
-    floors: dict[str, float] = {}
+    """Set ``noise_floor`` on every DEM and pipeline rung row (the largest floor of its stage and output: period
+    split, seed rung) and the status ``below noise`` where its error is below that floor."""
+    floors: dict[tuple[str, str], float] = {}
     for r in rows:
-        if r["stage"] != "dem" or r["error"] in ("", None):
-            continue
-        e = float(r["error"])
-        if (r["knob"] == "noise floor" or (r["knob"] == SEED_KNOB and not r["status"].startswith("reference"))) and \
-                math.isfinite(e):
-            floors[r["output"]] = max(floors.get(r["output"], 0.0), e)
+        if _is_floor_row(r) and math.isfinite(float(r["error"])):
+            key = (r["stage"], r["output"])
+            floors[key] = max(floors.get(key, 0.0), float(r["error"]))
     out = []
     for r in rows:
         r = dict(r)
-        if r["stage"] == "dem" and r["knob"] != "noise floor" and r["output"] in floors:
-            r["noise_floor"] = floors[r["output"]]
-            if r["knob"] == SEED_KNOB and not r["status"].startswith("reference"):
+        key = (r["stage"], r["output"])
+        if r["stage"] in ("dem", "pipeline") and r["knob"] != "noise floor" and key in floors:
+            r["noise_floor"] = floors[key]
+            if _is_floor_row(r):
                 r["status"] = "noise floor"
             elif r["status"] in ("ok", "below noise") and r["error"] not in ("", None):
-                r["status"] = "below noise" if float(r["error"]) < floors[r["output"]] else "ok"
+                r["status"] = "below noise" if float(r["error"]) < floors[key] else "ok"
         out.append(r)
     return out
 
@@ -513,7 +664,7 @@ def plot_study(csv_path: Path, outdir: Path, scene) -> list[Path]:
 
     rows = [r for r in _read_csv(csv_path) if r["error"] not in ("", "nan")]
     paths = []
-    for stage in ("dem", "cg", "fem"):
+    for stage in STAGES:
         sr = [r for r in rows if r["stage"] == stage and not r["status"].startswith("reference")
               and r["knob"] != "noise floor"]
         if not sr:
@@ -528,7 +679,7 @@ def plot_study(csv_path: Path, outdir: Path, scene) -> list[Path]:
         outputs = sorted({r["output"] for r in sr})
         for key in sorted({(r["knob"], r["output"]) for r in sr}):
             pts = [r for r in sr if (r["knob"], r["output"]) == key]
-            t = [float(r["wall_time_s"]) for r in pts]
+            t = [_cost(r) for r in pts]
             e = [max(float(r["error"]), 1e-6) for r in pts]
             # colour: the output; marker and line: the knob
             k = knobs.index(key[0])
@@ -540,7 +691,8 @@ def plot_study(csv_path: Path, outdir: Path, scene) -> list[Path]:
                     ax.plot(ti, ei, "k*", ms=12, mfc="none")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("wall time of the rung [s]")
+        ax.set_xlabel(("CPU time of the whole pipeline" if stage == "pipeline" else "CPU time of the rung")
+                      + " [s] (= wall time on one idle core)")
         ax.set_ylabel("relative error against the finest rung [-]")
         ax.set_title(f"{stage}: accuracy against cost ({scene.name}, {scene.fidelity}); ☆ preset"
                      + ("; dotted: noise floor" if floors else ""), fontsize=9)

@@ -29,7 +29,7 @@ def test_field_error_definition():
 def test_every_ladder_rung_is_a_valid_scene_or_reported():
     scene = load_scene(ROOT / "scenes" / "b050h_quick.yaml")
     for lad in ladders(scene):
-        assert len(lad.rungs) >= 2 and lad.stage in ("dem", "cg", "fem")
+        assert len(lad.rungs) >= 2 and lad.stage in ("dem", "cg", "fem", "pipeline")
 
 
 def test_fem_ladder_with_synthetic_runner(tmp_path):
