@@ -238,9 +238,18 @@ def _json_default(o):
 
 def cmd_study(args) -> int:
     from .study import STAGES as STUDY_STAGES
-    from .study import run_base_stage, run_study, write_markdown
+    from .study import run_base_stage, run_study, splice_docs, write_markdown
 
     scene = _load(args.scene)
+    if args.from_csv:  # tables and plots from a finished study's CSV (the data committed with the docs): no runs
+        csv_path = Path(args.from_csv)
+        if not csv_path.is_file():
+            raise UsageError(f"--from-csv: {csv_path} is not a file (a study's accuracy_cost.csv)")
+        if args.docs:
+            print(write_markdown(csv_path, Path(args.docs), scene))
+        if args.splice:
+            print(splice_docs(csv_path, Path(args.splice), scene, args.img))
+        return 0
     stages = tuple(args.stages.split(","))
     bad = [s for s in stages if s not in STUDY_STAGES]
     if bad:
@@ -261,6 +270,8 @@ def cmd_study(args) -> int:
     print(csv_path)
     if args.docs:
         print(write_markdown(csv_path, Path(args.docs), scene))
+    if args.splice:
+        print(splice_docs(csv_path, Path(args.splice), scene, args.img, plots_dir=csv_path.parent))
     return 0
 
 
@@ -354,6 +365,11 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--ladders", default=None, help="comma-separated parts of knob names: run only those ladders "
                                                     "(rungs already in the study folder are read back, not rerun)")
     st.add_argument("--docs", default=None, help="also write the Markdown table to this path")
+    st.add_argument("--splice", default=None, help="write this scene's generated part (tables, plots, CSV copy) "
+                    "into this Markdown file between its BEGIN/END GENERATED markers (docs/accuracy-cost.md)")
+    st.add_argument("--img", default=None, help="folder of the copied plots and CSV (default: <splice dir>/img)")
+    st.add_argument("--from-csv", default=None, help="run nothing: tables and plots from this finished "
+                    "accuracy_cost.csv (e.g. docs/img/accuracy_cost_quick.csv)")
     st.add_argument("--results", default=argparse.SUPPRESS, help="root folder of the outputs")
     st.set_defaults(func=cmd_study)
 

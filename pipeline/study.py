@@ -43,7 +43,8 @@ import numpy as np
 import yaml
 
 __all__ = ["Rung", "Ladder", "ladders", "run_study", "write_markdown", "apply_overrides", "field_error",
-           "noise_floor", "period_split_floor", "mark_noise", "guard_limit", "FIELDS"]
+           "noise_floor", "period_split_floor", "mark_noise", "guard_limit", "ribbon_map_error", "splice_docs",
+           "doc_tag", "FIELDS", "STAGES"]
 
 FIELDS = ["stage", "knob", "rung", "preset", "wall_time_s", "cpu_time_s", "load_avg", "output", "value", "error",
           "noise_floor", "status"]
@@ -353,15 +354,35 @@ def _first_stage(overrides: dict) -> str:
     return "cg" if any(k.startswith("cg.") for k in keys) else "fem"
 
 
-def _timing_of(path: Path, stages) -> tuple[float, float]:
-    """(wall, CPU) seconds of the given stages of the base run (``study/base_timing.json``) or of a rung folder's
-    ``rung.json`` (stages ignored: a rung's record covers its whole chain)."""
-    if path.name == "rung.json":
-        rec = json.loads(path.read_text())
+def base_stage_timing(root: Path, stage: str) -> dict:
+    """wall_time_s, cpu_time_s, load_avg of one stage of the base run in ``root``: from ``study/base_timing.json``
+    (written when the study ran it), else Snakemake's ``benchmarks/<stage>.tsv`` (s, cpu_time, mean_load), else the
+    stage's metrics.json wall time (CPU and load unknown: NaN)."""
+    nan = float("nan")
+    bt = root / "study" / "base_timing.json"
+    rec = json.loads(bt.read_text()).get(stage) if bt.exists() else None
+    if rec:
+        return dict(wall_time_s=float(rec.get("wall_time_s", nan)), cpu_time_s=float(rec.get("cpu_time_s", nan)),
+                    load_avg=float(rec.get("load_avg", nan)))
+    tsv = root / "benchmarks" / f"{stage}.tsv"
+    if tsv.exists():
+        rows = list(csv.DictReader(open(tsv), delimiter="\t"))
+        if rows:
+            return dict(wall_time_s=float(rows[-1]["s"]), cpu_time_s=float(rows[-1].get("cpu_time", nan)),
+                        load_avg=nan)
+    met = root / stage / "metrics.json"
+    wall = float(json.loads(met.read_text()).get("wall_time_s", nan)) if met.exists() else nan
+    return dict(wall_time_s=wall, cpu_time_s=nan, load_avg=nan)
+
+
+def _timing_of(root: Path, stages) -> tuple[float, float]:
+    """(wall, CPU) seconds of the given stages of the base run in ``root``, or of a rung folder ``root`` (its
+    ``rung.json`` covers its whole chain; ``stages`` ignored)."""
+    if (root / "rung.json").exists():
+        rec = json.loads((root / "rung.json").read_text())
         return float(rec["wall_time_s"]), float(rec["cpu_time_s"])
-    rec = json.loads(path.read_text()) if path.exists() else {}
-    return (sum(float(rec.get(st, {}).get("wall_time_s", float("nan"))) for st in stages),
-            sum(float(rec.get(st, {}).get("cpu_time_s", float("nan"))) for st in stages))
+    t = [base_stage_timing(root, st) for st in stages]
+    return sum(x["wall_time_s"] for x in t), sum(x["cpu_time_s"] for x in t)
 
 
 def _plan(lad: Ladder, rung: Rung, root: Path, study: Path):
@@ -372,11 +393,10 @@ def _plan(lad: Ladder, rung: Rung, root: Path, study: Path):
         up = {"dem": [], "cg": ["dem"], "fem": ["dem", "cg"]}[lad.stage]
         return _CHAIN[lad.stage], {u: root / u for u in up}, (0.0, 0.0)
     first = _first_stage(rung.overrides)
-    bt = root / "study" / "base_timing.json"
     if first == "fem":
-        return ["fem"], {"dem": root / "dem", "cg": root / "cg"}, _timing_of(bt, ["dem", "cg"])
+        return ["fem"], {"dem": root / "dem", "cg": root / "cg"}, _timing_of(root, ["dem", "cg"])
     if first == "cg":
-        return ["cg", "fem"], {"dem": root / "dem"}, _timing_of(bt, ["dem"])
+        return ["cg", "fem"], {"dem": root / "dem"}, _timing_of(root, ["dem"])
     dem_part = {k: v for k, v in rung.overrides.items() if not k.startswith(("cg.", "fem.", "effects.fem."))}
     want = json.loads(json.dumps(dem_part))
     for rec in sorted(study.glob("*__dem__*/rung.json")):
@@ -385,7 +405,7 @@ def _plan(lad: Ladder, rung: Rung, root: Path, study: Path):
             cg_changed = any(k.startswith("cg.") for k in rung.overrides)
             chain = ["cg", "fem"] if cg_changed else ["fem"]
             src = {"dem": rec.parent / "dem"} | ({} if cg_changed else {"cg": rec.parent / "cg"})
-            return chain, src, _timing_of(rec, [])
+            return chain, src, _timing_of(rec.parent, [])
     return None
 
 
@@ -401,12 +421,10 @@ def _reuse_base(root: Path, rroot: Path, stage: str, rung: Rung) -> dict:
         src, dst = root / st, rroot / st
         if src.exists() and not dst.exists():
             os.symlink(src.resolve(), dst, target_is_directory=True)
-    wall = sum(float(json.loads((root / st / "metrics.json").read_text()).get("wall_time_s", float("nan")))
-               for st in _CHAIN[stage])
-    bt = root / "study" / "base_timing.json"
-    rec = json.loads(bt.read_text()) if bt.exists() else {}
-    cpu = sum(float(rec.get(st, {}).get("cpu_time_s", float("nan"))) for st in _CHAIN[stage])
-    load = float(np.mean([rec.get(st, {}).get("load_avg", float("nan")) for st in _CHAIN[stage]]))
+    t = [base_stage_timing(root, st) for st in _CHAIN[stage]]
+    wall = sum(x["wall_time_s"] for x in t)
+    cpu = sum(x["cpu_time_s"] for x in t)
+    load = float(np.mean([x["load_avg"] for x in t]))
     return dict(overrides=rung.overrides, wall_time_s=wall, cpu_time_s=cpu, load_avg=load, status="ok",
                 reused="base run")
 
@@ -752,3 +770,97 @@ def write_markdown(csv_path: Path, md_path: Path, scene, tolerance: float = 0.05
     md_path.parent.mkdir(parents=True, exist_ok=True)
     md_path.write_text("\n".join(lines) + "\n")
     return md_path
+
+
+# --------------------------------------------------------------------------------------------- docs
+def doc_tag(scene) -> str:
+    """Short name of a scene in docs/img file names: ``b050h_quick`` → ``quick``."""
+    return scene.name.removeprefix("b050h_")
+
+
+def _markers(scene) -> tuple[str, str]:
+    return (f"<!-- BEGIN GENERATED {scene.name}: rollcomp study accuracy-cost --splice; edits here are overwritten -->",
+            f"<!-- END GENERATED {scene.name} -->")
+
+
+def _pipeline_summary(rows: list[dict]) -> list[str]:
+    """The end-to-end table: per pipeline rung the whole pipeline's CPU time and the ribbon outputs' errors."""
+    pr = [r for r in rows if r["stage"] == "pipeline" and r["output"]]
+    if not pr:
+        return []
+    out = ["| ladder | rung | pipeline CPU [s] | pipeline wall [s] | load | ribbon map ‖Δρ‖/‖ρ‖ | mean ρ_gap | "
+           "Δ mean ρ_gap | Δ peak pressure | noise floor (map) | status (map) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for key in dict.fromkeys((r["knob"], r["rung"]) for r in pr):
+        kr = {r["output"]: r for r in pr if (r["knob"], r["rung"]) == key}
+        m = kr.get("ribbon_map", {})
+        d = kr.get("density_mean", {})
+        p = kr.get("peak_pressure", {})
+        any_r = next(iter(kr.values()))
+        out.append(f"| {key[0]} | {key[1]} | {_fmt(any_r.get('cpu_time_s', ''), '.0f')} | "
+                   f"{_fmt(any_r['wall_time_s'], '.0f')} | {_fmt(any_r.get('load_avg', ''), '.1f')} | "
+                   f"{_fmt(m.get('error', ''), '.3f')} | {_fmt(d.get('value', ''), '.3f')} | "
+                   f"{_fmt(d.get('error', ''), '.3f')} | {_fmt(p.get('error', ''), '.3f')} | "
+                   f"{_fmt(m.get('noise_floor', ''), '.3f')} | {m.get('status', '')} |")
+    return out
+
+
+def splice_docs(csv_path: Path, doc_path: Path, scene, img_dir: Path | None = None, plots_dir: Path | None = None,
+                tolerance: float = 0.05) -> Path:
+    """Write this scene's generated part of ``doc_path`` (the doc's hand-written reading stays untouched).
+
+    Copies the CSV and the stage plots to ``img_dir`` (default ``doc_path.parent/img``) as
+    ``accuracy_cost_<tag>.csv`` / ``accuracy_cost_<tag>_<stage>.png`` (plots drawn from the CSV when
+    ``plots_dir`` lacks them), and replaces the text between this scene's BEGIN/END GENERATED markers (appended at the
+    end when absent) with: the plots, the end-to-end table, the full table and the cheapest rung within
+    ``tolerance`` per knob and output. Atomic (temp + rename)."""
+    import shutil
+
+    doc_path = Path(doc_path)
+    img_dir = Path(img_dir) if img_dir else doc_path.parent / "img"
+    img_dir.mkdir(parents=True, exist_ok=True)
+    tag = doc_tag(scene)
+    csv_dst = img_dir / f"accuracy_cost_{tag}.csv"
+    if Path(csv_path).resolve() != csv_dst.resolve():
+        shutil.copyfile(csv_path, csv_dst)
+    tmpdir = img_dir / f".plots-{os.getpid()}"
+    tmpdir.mkdir(exist_ok=True)
+    try:
+        drawn = {p.stem.removeprefix("accuracy_cost_"): p for p in plot_study(csv_dst, tmpdir, scene)}
+        for stage, p in drawn.items():
+            src = Path(plots_dir) / p.name if plots_dir and (Path(plots_dir) / p.name).exists() else p
+            shutil.copyfile(src, img_dir / f"accuracy_cost_{tag}_{stage}.png")
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+    rows = _read_csv(csv_dst)
+    rel = os.path.relpath(img_dir, doc_path.parent)
+    md_tmp = img_dir / f".table-{os.getpid()}.md"
+    write_markdown(csv_dst, md_tmp, scene, tolerance)
+    table = [("#### " + ln[3:] + " (generated)") if ln.startswith("## ") else ln
+             for ln in md_tmp.read_text().splitlines()[4:]]   # without the title and the generic intro line
+    md_tmp.unlink()
+    begin, end = _markers(scene)
+    body = [begin, "",
+            f"Generated from [{rel}/{csv_dst.name}]({rel}/{csv_dst.name}) ({len(rows)} rows) by "
+            f"`rollcomp study accuracy-cost scenes/{scene.name}.yaml --splice {doc_path.name}` "
+            "(`snakemake accuracy_cost_docs`). Times: CPU seconds of the process (wall times depend on the load, "
+            "given with the load average).", ""]
+    body += [" ".join(f"![{st}]({rel}/accuracy_cost_{tag}_{st}.png)" for st in STAGES if st in drawn), ""]
+    summ = _pipeline_summary(rows)
+    if summ:
+        body += ["#### End to end: the ribbon density map (generated)", "",
+                 "Ribbon map error: ‖ρ_gap − ρ_gap,ref‖₂/‖ρ_gap,ref‖₂ over the roll width × the phases of the last "
+                 "screw period (`ribbon_map_error`); pipeline times include the reused DEM and CG runs.", ""]
+        body += summ + [""]
+    body += ["#### All rungs (generated)", ""] + table + ["", end]
+    text = doc_path.read_text() if doc_path.exists() else "# Accuracy against cost\n"
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        tail = rest.split(end, 1)[1]
+        text = head + "\n".join(body) + tail
+    else:
+        text = text.rstrip("\n") + "\n\n" + "\n".join(body) + "\n"
+    tmp = doc_path.with_name(f".{doc_path.name}.tmp-{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, doc_path)
+    return doc_path

@@ -132,3 +132,100 @@ def test_a_failed_finest_rung_is_reported_and_the_next_rung_is_a_labelled_refere
     second = [r for r in rows if r["rung"] == rows[1]["rung"]]
     assert all(r["status"] == f"reference ({rows[0]['rung']} not available)" for r in second)
     assert [r for r in csv.DictReader(open(csv_path)) if r["knob"] != "mesh size"] == []   # --ladders filter
+
+
+def test_ribbon_map_error_aligns_the_screw_phase_and_the_x_nodes():
+    """Two runs of different length and x resolution of the same periodic map ρ(x, t) = a + b sin(2πt/T) x: error 0;
+    a map shifted by a quarter period has the analytic L2 error."""
+    from pipeline.study import ribbon_map_error
+    T, a, b = 1.25, 0.5, 0.2
+
+    def rib(n_periods, nx, steps, lag=0.0):
+        x = np.linspace(-0.02, 0.02, nx)
+        t = np.arange(1, int(n_periods * steps) + 1) * T / steps
+        return x, t, a + b * np.sin(2 * np.pi * (t - lag) / T)[:, None] * (x[None, :] / 0.02)
+
+    ref = rib(12, 21, 48)
+    assert ribbon_map_error(rib(3, 41, 96), ref, T) == pytest.approx(0.0, abs=2e-3)   # linear interpolation only
+    assert ribbon_map_error(ref, ref, T) == 0.0
+    # lag T/4: Δρ = b (x/x_max)(sin φ − cos φ) → ‖Δ‖² = b² Σx̂² · 1 ; ‖ρ‖² = Σ(a² + b² x̂²/2)
+    x, t, d = ref
+    xh = x / 0.02
+    want = np.sqrt(b ** 2 * np.mean(xh ** 2) / (a ** 2 + b ** 2 * np.mean(xh ** 2) / 2))
+    assert ribbon_map_error(rib(3, 21, 48, lag=T / 4), ref, T) == pytest.approx(want, rel=1e-6)
+
+
+def test_pipeline_rungs_reuse_the_dem_ladder_runs_and_never_run_the_dem(tmp_path):
+    """The end-to-end ladder links a finished DEM ladder rung's output, runs only the FEM, adds the reused runs'
+    times; a rung without its DEM run is skipped; the seed rung is the floor of the end-to-end outputs."""
+    import json
+    from pipeline.study import DEM_THROUGH_FEM_KNOB, PRESET_KNOB, _first_stage
+
+    assert _first_stage({"fem.mesh.size": 1}) == "fem" and _first_stage({"cg.n_periods": 1}) == "cg"
+    assert _first_stage({"seed": 3, "fem.n_periods": 2}) == "dem"
+    scene = load_scene(ROOT / "scenes" / "tiny.yaml")
+    study = tmp_path / "study"
+    for st in ("dem", "cg"):
+        (tmp_path / st).mkdir(parents=True)
+        (tmp_path / st / "metrics.json").write_text("{}")
+    study.mkdir()
+    (study / "base_timing.json").write_text(json.dumps({"dem": {"wall_time_s": 10, "cpu_time_s": 8, "load_avg": 1},
+                                                        "cg": {"wall_time_s": 1, "cpu_time_s": 1, "load_avg": 1}}))
+    seed_dir = study / f"{scene.name}__dem__realisation__seed__seed_{scene.seed + 1}"   # a finished DEM rung
+    for st in ("dem", "cg"):
+        (seed_dir / st).mkdir(parents=True)
+        (seed_dir / st / "metrics.json").write_text("{}")
+    (seed_dir / "rung.json").write_text(json.dumps({"overrides": {"seed": scene.seed + 1}, "wall_time_s": 30,
+                                                    "cpu_time_s": 20, "load_avg": 1, "status": "ok"}))
+    ran = []
+
+    def runner(stage, sc, rroot):
+        ran.append((stage, sc.seed, sc.fem.mesh.size))
+        assert stage == "fem"
+        nt, nx = 48, 5
+        t = np.arange(1, nt + 1) * 1.25 / 16
+        dens = 0.5 + 0.1 * (sc.seed - scene.seed) + 0.01 * sc.fem.mesh.size / scene.fem.mesh.size * np.ones((nt, nx))
+        p = np.full((nt, 2, nx), 1e7)
+        d = NipData(x=np.linspace(-0.01, 0.01, nx), roll_angle=np.linspace(0, 0.1, 2), times=t, pressure_upper=p,
+                    pressure_lower=p, density_gap=dens, x_A=-0.005, x_B=0.005, pressure_A=p[:, 0, 0],
+                    pressure_B=p[:, 0, 0], density_A=dens[:, 0], density_B=dens[:, -1])
+        (rroot / "fem").mkdir(parents=True, exist_ok=True)
+        write_nip(rroot / "fem" / "nip.h5", d)
+
+    csv_path = run_study(scene, tmp_path, stages=("pipeline",), runner=runner, log=lambda m: None)
+    rows = list(csv.DictReader(open(csv_path)))
+    seed_rows = {r["output"]: r for r in rows if r["knob"] == DEM_THROUGH_FEM_KNOB and r["rung"].startswith("seed")}
+    assert seed_rows["ribbon_map"]["status"] == "noise floor"
+    assert float(seed_rows["density_mean"]["error"]) == pytest.approx(0.1 / 0.51, rel=1e-6)
+    assert float(seed_rows["ribbon_map"]["cpu_time_s"]) >= 20                 # the reused DEM rung's time included
+    assert {r["rung"] for r in rows if r["knob"] == DEM_THROUGH_FEM_KNOB} == {"scene", f"seed={scene.seed + 1}"}
+    assert all(st == "fem" for st, *_ in ran)                                  # the DEM never ran
+    pre = {r["rung"]: r for r in rows if r["knob"] == PRESET_KNOB and r["output"] == "density_mean"}
+    assert pre["reference"]["status"] == "reference" and float(pre["quick"]["cpu_time_s"]) >= 9   # base DEM + CG
+    assert (study / "accuracy_cost_pipeline.png").exists()
+
+
+def test_splice_docs_keeps_the_hand_written_text_and_is_idempotent(tmp_path):
+    from pipeline.study import splice_docs
+    scene = load_scene(ROOT / "scenes" / "tiny.yaml")
+    csv_path = tmp_path / "ac.csv"
+    with open(csv_path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["stage", "knob", "rung", "preset", "wall_time_s", "cpu_time_s", "load_avg",
+                                           "output", "value", "error", "noise_floor", "status"])
+        w.writeheader()
+        for h, e in ((2, 0.0), (4, 0.2)):
+            w.writerow(dict(stage="fem", knob="mesh size", rung=f"h={h}", preset="", wall_time_s=10 / h,
+                            cpu_time_s=8 / h, load_avg=1, output="peak_pressure", value=1e7, error=e, noise_floor="",
+                            status="reference" if e == 0 else "ok"))
+    doc = tmp_path / "docs" / "ac.md"
+    doc.parent.mkdir()
+    doc.write_text("# Title\n\nHand-written reading.\n")
+    splice_docs(csv_path, doc, scene)
+    once = doc.read_text()
+    assert once.startswith("# Title\n\nHand-written reading.\n") and "| fem | mesh size | h=4 |" in once
+    assert (tmp_path / "docs" / "img" / "accuracy_cost_tiny.csv").exists()
+    assert (tmp_path / "docs" / "img" / "accuracy_cost_tiny_fem.png").exists()
+    doc.write_text(once + "\nAfter the table, hand-written.\n")
+    splice_docs(csv_path, doc, scene)
+    twice = doc.read_text()
+    assert twice == once + "\nAfter the table, hand-written.\n"       # replaced in place, nothing duplicated
