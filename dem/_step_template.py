@@ -16,43 +16,54 @@ STATUS_NONFINITE = 2
 
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_ids, H):
+    """Wall candidate list: (particle i, wall w) when w's distance bound < r_i + skin, with the S contact slots
+    (sub-keys, history) of the same (id, wall) carried over from the old list. One distance evaluation per
+    (particle, wall), parallel over particles."""
     n = x.shape[0]
+    near = np.zeros((n, max(nw, 1)), np.bool_)
     start = np.zeros(n + 1, np.int64)
-    for i in range(n):
+    for i in prange(n):
         c = 0
         for ww in range(nw):
             if w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2]) < r[i] + skin:
+                near[i, ww] = True
                 c += 1
-        start[i + 1] = start[i] + c
+        start[i + 1] = c
+    for i in range(n):
+        start[i + 1] += start[i]
     K = start[n]
     cw = np.empty(K, np.int64)
     key = np.full(K * S, -1, np.int64)
     hist = np.zeros((K * S, H))
-    for i in range(n):
-        c = start[i]
-        for ww in range(nw):
-            if w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2]) < r[i] + skin:
-                cw[c] = ww
-                c += 1
-    if o_w.shape[0] > 0:
+    carry = o_w.shape[0] > 0
+    mx = 0
+    if carry:
         mx = max(o_ids.max(), ids.max())
-        omap = np.full(mx + 1, -1, np.int64)
+    omap = np.full(mx + 1, -1, np.int64)
+    if carry:
         for q in range(o_ids.shape[0]):
             omap[o_ids[q]] = q
-        for i in range(n):
-            oi = omap[ids[i]]
-            if oi < 0:
-                continue
-            for c in range(start[i], start[i + 1]):
-                for oc in range(o_start[oi], o_start[oi + 1]):
-                    if o_w[oc] == cw[c]:
-                        for s in range(S):
-                            key[c * S + s] = o_key[oc * S + s]
-                            for h in range(H):
-                                hist[c * S + s, h] = o_hist[oc * S + s, h]
-                        break
+    for i in prange(n):
+        c = start[i]
+        for ww in range(nw):
+            if near[i, ww]:
+                cw[c] = ww
+                c += 1
+        if not carry:
+            continue
+        oi = omap[ids[i]]
+        if oi < 0:
+            continue
+        for c in range(start[i], start[i + 1]):
+            for oc in range(o_start[oi], o_start[oi + 1]):
+                if o_w[oc] == cw[c]:
+                    for s in range(S):
+                        key[c * S + s] = o_key[oc * S + s]
+                        for h in range(H):
+                            hist[c * S + s, h] = o_hist[oc * S + s, h]
+                    break
     return start, cw, key, hist
 
 

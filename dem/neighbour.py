@@ -10,6 +10,8 @@
   skin/2 since the build (the engine checks this every step and rebuilds).
 * History transfer: the new row of pair (i, j) copies the old row found in the old list of the particle with the
   same id as i whose partner has the same id as j (zeros if none).
+* One scan per particle (27 cells) into a row buffer whose width is the old list's longest row + 8 (a second
+  scan only if a row overflows), then the rows are packed: O(N), parallel over particles.
 * Work split: ``chunks`` splits the owners into ``n_chunks`` ranges of nearly equal numbers of list entries, one per
   thread (per-thread force buffers, no races).
 
@@ -50,12 +52,13 @@ def split_chunks(start, n_chunks):
 
 
 @njit(cache=True, inline="always")
-def _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, out, k, write):
+def _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, out):
     ci = cell[i]
     c0 = ci % nc[0]
     c1 = (ci // nc[0]) % nc[1]
     c2 = ci // (nc[0] * nc[1])
-    k0 = k
+    cap = out.shape[0]
+    k = 0
     for o2 in range(zlo, zhi + 1):
         d2c = c2 + o2
         if periodic:
@@ -82,10 +85,10 @@ def _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, ou
                         dz -= L * np.floor(dz / L + 0.5)
                     rc = r[i] + r[j] + skin
                     if dx * dx + dy * dy + dz * dz < rc * rc:
-                        if write:
+                        if k < cap:
                             out[k] = j
                         k += 1
-    return k - k0
+    return k
 
 
 @njit(parallel=True, cache=True)
@@ -151,16 +154,26 @@ def build_pairs(x, r, ids, skin, periodic, L, z0, old_start, old_j, old_hist, ol
     elif periodic and nc[2] == 1:
         zlo = 0
         zhi = 0
+    # one scan per particle into a row buffer sized from the old list's longest row (rescan if one overflows)
+    cap = 16
+    for i in range(old_start.shape[0] - 1):
+        cap = max(cap, old_start[i + 1] - old_start[i] + 8)
     count = np.zeros(n + 1, np.int64)
-    dummy = np.empty(0, np.int64)
-    for i in prange(n):
-        count[i + 1] = _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, dummy, 0, False)
+    while True:
+        rows = np.empty((n, cap), np.int64)
+        for i in prange(n):
+            count[i + 1] = _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, rows[i])
+        longest = count[1:].max()
+        if longest <= cap:
+            break
+        cap = longest
     for i in range(n):
         count[i + 1] += count[i]
     start = count
     nbj = np.empty(count[n], np.int64)
     for i in prange(n):
-        _scan(i, x, r, ids, skin, L, periodic, cell, nc, cstart, order, zlo, zhi, nbj, start[i], True)
+        for q in range(start[i + 1] - start[i]):
+            nbj[start[i] + q] = rows[i, q]
     m = count[n]
     hist = np.zeros((m, H))
     if old_hist.shape[0] > 0 and H > 0:
