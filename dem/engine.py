@@ -207,6 +207,7 @@ class Simulation:
         self._check_pairs_known()
         self._check_dt()
         self.t_build = 0.0
+        self._stale_ids = None      # ids the lists were built for, while a deferred rebuild is pending
         self._empty_lists()
         if _state is None:
             self._rebuild(self.ids.copy())
@@ -290,7 +291,20 @@ class Simulation:
         self.n_rebuilds += 1
         self.rebuild_time += time.perf_counter() - t0
 
+    def _invalidate(self, old_ids):
+        """The particle set changed: the lists (built for ``old_ids``) must be rebuilt before the next use."""
+        if self._stale_ids is None:
+            self._stale_ids = old_ids
+
+    def sync_lists(self):
+        """Rebuild the lists now if an insertion/removal deferred it (history carried by particle id)."""
+        if self._stale_ids is not None:
+            old, self._stale_ids = self._stale_ids, None
+            self._rebuild(old)
+            self._alloc_buffers()
+
     def _forces(self):
+        self.sync_lists()
         numba.set_num_threads(self.nch)
         g = self.g
         return self.forces_fn(self.t, self._S(), self.NB, self.WC, self.P, self.wdata, g[0], g[1], g[2],
@@ -321,8 +335,9 @@ class Simulation:
     def momentum(self) -> np.ndarray:
         return (self.mass[:, None] * self.velocity).sum(0)
 
-    def add_particles(self, position, radius, material=0, velocity=None, omega=None):
-        """Append particles (new ids); lists are rebuilt. Returns their ids."""
+    def add_particles(self, position, radius, material=0, velocity=None, omega=None, defer=False):
+        """Append particles (new ids); lists are rebuilt (``defer=True``: at the next run/forces/checkpoint, so
+        that a removal and an insertion between two runs cost one rebuild). Returns their ids."""
         position = np.asarray(position, float).reshape(-1, 3)
         k = len(position)
         radius = np.asarray(radius, float).reshape(k)
@@ -346,14 +361,16 @@ class Simulation:
         self.material = np.concatenate([self.material, mat])
         self.ids = np.concatenate([self.ids, ids])
         self.xref = self.position.copy()
-        self._rebuild(old_ids)
-        self._alloc_buffers()
+        self._invalidate(old_ids)
+        if not defer:
+            self.sync_lists()
         self.inserted += k
         self.inserted_mass += float(mass.sum())
         return ids
 
-    def remove_particles(self, mask):
-        """Remove the particles where ``mask`` is True; lists are rebuilt (history of survivors kept)."""
+    def remove_particles(self, mask, defer=False):
+        """Remove the particles where ``mask`` is True; lists are rebuilt (history of survivors kept; ``defer``
+        as in :meth:`add_particles`)."""
         mask = np.asarray(mask, bool)
         if not mask.any():
             return 0
@@ -364,8 +381,9 @@ class Simulation:
         for name in ("position", "velocity", "omega", "force", "torque", "radius", "mass", "inertia",
                      "material", "ids", "xref"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
-        self._rebuild(old_ids)
-        self._alloc_buffers()
+        self._invalidate(old_ids)
+        if not defer:
+            self.sync_lists()
         return int(mask.sum())
 
     # ---------------------------------------------------------------- insertion / removal
@@ -387,14 +405,14 @@ class Simulation:
             pos, ok = place_spheres(self.position, self.radius, lo, hi, rr, self.rng, ins.attempts,
                                     self.L if self.periodic else 0.0)
             if ok.any():
-                self.add_particles(pos[ok], rr[ok], ins.material, ins.velocity)
+                self.add_particles(pos[ok], rr[ok], ins.material, ins.velocity, defer=True)
             self._ins_done[k] += int(ok.sum())
             self._ins_owed[k] -= int(ok.sum())
         for rem in self.setup.removal:
             lo = np.asarray(rem.lo, float)
             hi = np.asarray(rem.hi, float)
             inside = np.all((self.position >= lo) & (self.position <= hi), axis=1)
-            self.remove_particles(inside)
+            self.remove_particles(inside, defer=True)
 
     # ---------------------------------------------------------------- run loop
     def run(self, t_end: float, callbacks: Sequence[Callback] = (), progress: bool | None = None):
@@ -404,6 +422,7 @@ class Simulation:
         from .progress import Progress  # noqa: PLC0415
         dt = self.setup.dt
         n_total = int(round((t_end - self.t) / dt))
+        self.sync_lists()
         if n_total <= 0:
             return self
         numba.set_num_threads(self.nch)
@@ -422,6 +441,7 @@ class Simulation:
                 if self._checkpoint_next is not None:
                     k = int(math.ceil((self._checkpoint_next - self.t) / dt - 1e-9))
                     chunk = min(chunk, max(1, k))
+                self.sync_lists()   # after an exchange or a callback that changed the particle set
                 w0 = time.perf_counter()
                 st = self.advance_fn(chunk, self.step, dt, self._S(), self.NB, self.WC, self.P, self.wdata, self.nw,
                                      g[0], g[1], g[2], self.skin, self.L, self.z0,
@@ -469,6 +489,7 @@ class Simulation:
         from .checkpoint import write_checkpoint  # noqa: PLC0415
         if path is None:
             raise DemInputError("checkpoint path is None: set DemSetup.checkpoint_path")
+        self.sync_lists()
         write_checkpoint(self, path)
 
     @classmethod

@@ -185,7 +185,7 @@ class B050HRun:
     def _insert(self, sim, x, r):
         if len(x) == 0:
             return
-        ids = sim.add_particles(x, r, 0)
+        ids = sim.add_particles(x, r, 0, defer=True)   # one rebuild for outlet removal + top-up (next run)
         self.counter.insert(ids, x[:, 2], r)
         self.n_inserted += len(ids)
         self.m_inserted += float(sim.mass[-len(ids):].sum())
@@ -196,7 +196,7 @@ class B050HRun:
         self.counter.remove(sim.ids[mask], sim.position[mask, 2])
         k = int(mask.sum())
         self.m_removed += float(sim.mass[mask].sum())
-        sim.remove_particles(mask)
+        sim.remove_particles(mask, defer=True)
         self.n_removed += k
         if lost:
             self.n_lost += k
