@@ -142,12 +142,13 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         # the whole pipeline: the ribbon density map at the gap (x across the roll width × phase of the last screw
         # period) against wall time; times of these rows are the whole pipeline's (reused upstream runs included)
         Ladder("pipeline", PRESET_KNOB,
-               [Rung("reference", {"fem.mesh.size": h_fem / 2, "fem.n_periods": 4 * n_fem}),
+               [Rung("reference", {"fem.mesh.size": h_fem / 2, "fem.n_periods": 4 * n_fem})][quick:] + [
                 Rung("standard", {"fem.mesh.size": float(f"{h_fem / 1.4:.3g}"), "fem.n_periods": 4 * n_fem},
                      "standard"),
                 Rung("quick", {}, "quick")],
                PIPELINE_OUTPUTS,
-               "FEM fidelity of the presets on this scene's DEM run (the DEM part of a preset is the knob below)."),
+               "FEM fidelity of the presets on this scene's DEM run (the DEM part of a preset is the knob below); "
+               "``quick`` ladders leave out the reference (standard is then the finest rung)."),
         Ladder("pipeline", DEM_THROUGH_FEM_KNOB,
                [Rung("scene", {}), Rung(f"seed={scene.seed + 1}", {"seed": scene.seed + 1}),
                 Rung(f"dt={dt0 * 0.5:.2g}", {"dem.dt": dt0 * 0.5}),

@@ -14,7 +14,9 @@ rule accuracy_cost:
     benchmark:
         f"{R}/benchmarks/accuracy_cost.tsv"
     shell:
-        f"ROLLCOMP_PROGRESS=log {ROLLCOMP} study accuracy-cost {SCENE_FILE} --docs {{output.md}} > {{log}} 2>&1"
+        # --config study_quick=1: two rungs per ladder (the cheap configuration, e.g. the tiny scene in minutes)
+        f"ROLLCOMP_PROGRESS=log {ROLLCOMP} study accuracy-cost {SCENE_FILE} "
+        f"{'--quick ' if config.get('study_quick') else ''}--docs {{output.md}} > {{log}} 2>&1"
 
 
 rule accuracy_cost_docs:

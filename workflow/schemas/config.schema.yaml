@@ -15,5 +15,11 @@ properties:
     type: string
     description: scene of the chapter-2 conveyor sweep (conveyor_quick / conveyor_full targets)
     pattern: "\\.ya?ml$"
+  study_quick:
+    type: integer
+    minimum: 0
+    maximum: 1
+    default: 0
+    description: 1 = two rungs per ladder in the accuracy_cost targets (rollcomp study accuracy-cost --quick)
 required: [scene]
 additionalProperties: false
