@@ -260,12 +260,14 @@ def cmd_study(args) -> int:
     root = results_dir(scene, args.results)
     needed = {"dem": ["dem", "cg"], "cg": ["dem"], "fem": ["dem", "cg"],  # dem: the base run is the noise floor
               "pipeline": ["dem", "cg"]}
-    for st in stages:  # upstream outputs of the base scene, reused by the CG and FEM ladders
+    for st in stages if not args.no_run else ():  # upstream outputs of the base scene, reused by the ladders
         for up in needed.get(st, []):
             if not (root / up / "metrics.json").exists():
                 _log(f"study: running the base scene's {up} stage first")
                 run_base_stage(up, scene, root, _run_stage)
     only = tuple(x for x in args.ladders.split(",") if x) if args.ladders else None
+    if args.no_run:
+        only = ("\0",)    # no knob contains it: every finished rung is read back, nothing runs
     csv_path = run_study(scene, root, stages, quick=args.quick, log=_log, only=only)
     print(csv_path)
     if args.docs:
@@ -368,6 +370,8 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--splice", default=None, help="write this scene's generated part (tables, plots, CSV copy) "
                     "into this Markdown file between its BEGIN/END GENERATED markers (docs/accuracy-cost.md)")
     st.add_argument("--img", default=None, help="folder of the copied plots and CSV (default: <splice dir>/img)")
+    st.add_argument("--no-run", action="store_true", help="run no rung: rebuild the CSV, plots and tables from the "
+                    "finished rungs in the study folder")
     st.add_argument("--from-csv", default=None, help="run nothing: tables and plots from this finished "
                     "accuracy_cost.csv (e.g. docs/img/accuracy_cost_quick.csv)")
     st.add_argument("--results", default=argparse.SUPPRESS, help="root folder of the outputs")
