@@ -87,11 +87,12 @@ def phase_weights(times, period: float, n_bins: int, t_ref: float, rule: str = "
 
 def phase_average(times, mass_density, momentum_density, *, period: float, threshold: float,
                   n_bins: int | None = None, n_periods: int | None = None, t_ref: float | None = None,
-                  rule: str = "linear", extra: dict | None = None) -> PhaseAveraged:
+                  rule: str = "linear", extra: dict | None = None, t_start: float | None = None) -> PhaseAveraged:
     """Phase-average per-snapshot densities (leading axis = snapshot) over N periods; see module docstring.
 
-    ``period`` T_S in s; ``threshold`` ρ_min in kg/m³ for the velocity mask; ``n_periods`` N uses the
-    snapshots in [t_ref, t_ref + N T_S) and requires the record to cover them (default: all complete
+    ``period`` T_S in s; ``threshold`` ρ_min in kg/m³ for the velocity mask; ``t_ref`` the phase origin;
+    ``n_periods`` N uses the snapshots in [t_start, t_start + N T_S) (``t_start`` default ``t_ref``; the phase of
+    a snapshot is always measured from ``t_ref``) and requires the record to cover them (default: all complete
     periods of the record); ``extra``: further per-snapshot arrays averaged with the same weights.
     """
     t = np.asarray(times, float)
@@ -107,20 +108,21 @@ def phase_average(times, mass_density, momentum_density, *, period: float, thres
     if not (isinstance(n_bins, (int, np.integer)) and n_bins >= 1):
         raise PhaseError(f"n_bins={n_bins!r} must be an integer ≥ 1")
     t_ref = float(t[0]) if t_ref is None else float(t_ref)
+    t0 = t_ref if t_start is None else float(t_start)
     dt = float(np.median(np.diff(t))) if t.size > 1 else period / n_bins
-    span = t[-1] - t_ref + dt
+    span = t[-1] - t0 + dt
     if n_periods is None:
         n_periods = int(math.floor(span / period + 1e-9))
         if n_periods < 1:
-            raise PhaseError(f"the record covers {span:.6g} s from t_ref={t_ref:.6g} s, less than one "
+            raise PhaseError(f"the record covers {span:.6g} s from t_start={t0:.6g} s, less than one "
                              f"period T_S = {period:.6g} s")
     elif not (isinstance(n_periods, (int, np.integer)) and n_periods >= 1):
         raise PhaseError(f"n_periods={n_periods!r} must be an integer ≥ 1")
     elif span < n_periods * period - 1e-9 * period:
-        raise PhaseError(f"n_periods={n_periods} needs {n_periods * period:.6g} s of data from t_ref="
-                         f"{t_ref:.6g} s, the record covers {span:.6g} s")
-    t_end = t_ref + n_periods * period
-    sel = np.flatnonzero((t >= t_ref - 1e-9 * period) & (t < t_end - 1e-9 * period))
+        raise PhaseError(f"n_periods={n_periods} needs {n_periods * period:.6g} s of data from t_start="
+                         f"{t0:.6g} s, the record covers {span:.6g} s")
+    t_end = t0 + n_periods * period
+    sel = np.flatnonzero((t >= t0 - 1e-9 * period) & (t < t_end - 1e-9 * period))
     idx, w = phase_weights(t[sel], period, n_bins, t_ref, rule)
     W = np.zeros(n_bins)
     np.add.at(W, idx.ravel(), w.ravel())

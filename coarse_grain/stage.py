@@ -121,8 +121,10 @@ def settings_from_scene(scene) -> CGSettings:
     ).validate()
 
 
-def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | None = None):
-    """CG every snapshot on the settings' grid and phase-average: (InletFields, SnapshotFields, PhaseAveraged)."""
+def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | None = None,
+                                t_start: float | None = None):
+    """CG every snapshot on the settings' grid and phase-average over N periods from ``t_start`` (default
+    ``t_ref``) with the phase measured from ``t_ref``: (InletFields, SnapshotFields, PhaseAveraged)."""
     from pipeline.contracts.inlet_fields import InletFields
 
     g = settings.grid()
@@ -130,7 +132,7 @@ def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | 
                          slab_thickness=settings.slab_thickness)
     pa = phase_average(snaps.times, snaps.mass_density, snaps.momentum_density, period=settings.period,
                        threshold=settings.mask_density, n_bins=settings.phase_bins, n_periods=settings.n_periods,
-                       t_ref=t_ref, rule=settings.phase_rule,
+                       t_ref=t_ref, t_start=t_start, rule=settings.phase_rule,
                        extra={"volume_fraction": snaps.volume_fraction, "count": snaps.count.astype(float)})
     fields = InletFields(x=g.x, y=g.y, z_plane=g.z_plane, period=settings.period, phase_times=pa.phase_times,
                          mass_density=pa.mass_density, momentum_density=pa.momentum_density, velocity=pa.velocity,
@@ -264,7 +266,16 @@ def _run_core(settings: CGSettings, outdir, src, thr, scene_text: str) -> dict:
     ptimes = src.plane_times
     t_ref, t_end = _window(settings, ptimes, thr)
     eps = 1e-9 * settings.period
-    fields, snaps, pa = inlet_fields_from_snapshots(settings, src.plane(t_ref - eps, t_end - eps), t_ref=t_ref)
+    # phase origin: the DEM's last screw alignment before gathering (throughput.h5 attribute), else the window start
+    origin = t_ref
+    if settings.t_start is None and thr is not None and "phase_origin" in thr.get("attrs", {}):
+        origin = float(thr["attrs"]["phase_origin"])
+        if not (math.isfinite(origin) and origin <= t_ref + eps):
+            raise SettingsError(f"throughput.h5: phase_origin = {origin!r} s must be finite and <= the window start "
+                                f"{t_ref:.6g} s")
+    fields, snaps, pa = inlet_fields_from_snapshots(settings, src.plane(t_ref - eps, t_end - eps), t_ref=origin,
+                                                    t_start=t_ref)
+    metrics["phase_origin"] = origin
     write_inlet_fields(outdir / "inlet_fields.h5", fields, scene_text)
     g = settings.grid()
     prof: dict = {}

@@ -77,14 +77,15 @@ def _rotate(deck, name, part, fraction):
 
 def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_time: float | None = None,
                flat_factor: float = 3.0, loading_time: float | None = None, gathering_time: float | None = None,
-               align_gathering: bool = True, mesh: str = "lean", skin: float | None = None):
+               align_gathering: bool = False, mesh: str = "lean", skin: float | None = None):
     """Write the deck, STL meshes and data file of ``scene`` into ``deck_dir``; returns the schedule (dict).
 
     ``resolution``: largest triangle edge of curved parts (m, default the mean radius); flat parts (rectangles,
     discs, annuli: exact at any size except their circular rims) use ``flat_factor`` times it, since LIGGGHTS' cost
     grows quickly with the triangle count. ``loading_time``, ``transient_time``, ``gathering_time`` (s) override the
     scene's dem.loading.max_time, dem.steady.max_transient_time and gathering_periods · T_S (short test runs);
-    ``align_gathering=False`` starts gathering right after the transient instead of at the next screw alignment.
+    Gathering starts right after the transient (as the Numba runner does) with the phase origin at the last screw
+    alignment (``plan["phase_origin"]``); ``align_gathering=True`` waits for the next alignment instead.
     ``mesh``: "lean" (default, :func:`dem.liggghts.mesh.lean_triangles`: the same polyhedral surfaces with the
     redundant subdivision along straight rulings dropped, roll side discs left out; ``flat_factor`` unused) or
     "uniform" (``dem.scenes.walls.part_triangles``, every edge ≤ ``resolution``, ``flat_factor`` on flat parts).
@@ -174,6 +175,9 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
     if not align_gathering:
         t_gather = t_min
     k_gather = int(math.ceil(t_gather / out_dt - 1e-9))
+    # phase origin: last time <= the gathering start when θ ≡ 0 mod 2π (θ = ω f t_load + ω (t − t_load))
+    th_g = abs(th + g.omega_screw * (k_gather * out_dt - t_load))
+    origin = k_gather * out_dt - (th_g % (2 * math.pi)) / abs(g.omega_screw) if g.omega_screw else k_gather * out_dt
     t_gath = d.gathering_periods * T_S if gathering_time is None else float(gathering_time)
     k_end = k_gather + max(1, int(math.ceil(t_gath / out_dt - 1e-9)))
 
@@ -201,6 +205,7 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
     path = deck.write(deck_dir)
     plan = {"deck": str(path), "dt": dt, "steps_per_output": n_out, "output_interval": out_dt,
             "t_transient": k_load * out_dt, "t_gathering": k_gather * out_dt, "t_end": k_end * out_dt,
+            "phase_origin": origin,
             "screw_period": T_S, "planes": list(map(float, g.planes)), "cg_planes": list(map(float, g.planes[:3])),
             "cg_half_width": float(scene.cg_width + sp.r_max), "z_out": float(g.z_out),
             "particles_initial": int(len(x)) if lm.mode == "prefill" else 0,
@@ -259,7 +264,8 @@ def _convert(scene, deck_dir, outdir, plan):
                      scene_text=scene.source_text,
                      extra={"particle_count": np.asarray(count, float), "kinetic_energy": np.asarray(ke)},
                      phase=np.asarray(phase, np.int8), plane_names=["z0", "z1", "z2", "z3", "z4"][:len(planes)],
-                     attrs={"scene": scene.name, "period": plan["screw_period"], "engine": "liggghts"})
+                     attrs={"scene": scene.name, "period": plan["screw_period"], "engine": "liggghts",
+                            **({"phase_origin": plan["phase_origin"]} if "phase_origin" in plan else {})})
     gat = np.asarray(phase) == _PHASES["gathering"]
     return {"mean_volume_rate_gathering": R[gat].mean(0).tolist() if gat.any() else None,
             "particles_final": int(count[-1]) if count else None, "plane_snapshots": n_snap,

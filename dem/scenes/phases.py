@@ -8,11 +8,14 @@ Phases (labels of ``pipeline.contracts.throughput.PHASES``):
    (:mod:`dem.scenes.prefill`), then settled with the same wall motion for ``max_time``.
 1. transient - gate off, ω_S and ω_R, hopper kept full (top-up of every free site of the insertion box, at most
    ``insertion_rate`` per second).
-2. steady - from the moment :class:`~dem.scenes.monitors.SteadyStateDetector` holds until the flight is back at its
-   reference angle (θ ≡ 0 mod 2π), so that the gathering's phase t* = t − t_gather mod T_S is the screw angle.
+2. steady - the moment :class:`~dem.scenes.monitors.SteadyStateDetector` holds (an event; gathering starts at once).
    If the criterion does not hold within ``max_transient_time`` the run says so (``steady_reached: false``) and
    gathers anyway.
-3. gathering - ``gathering_periods`` screw periods; ``plane`` snapshots at every output interval.
+3. gathering - ``gathering_periods`` screw periods; ``plane`` snapshots at every output interval. The phase origin
+   ``phase_origin`` (s; throughput.h5 attribute and metrics) is the last time at or before the gathering start when
+   the flight was at its reference angle (θ ≡ 0 mod 2π), so that the CG stage's phase t* = (t − phase_origin)
+   mod T_S is the screw angle / ω_S. (Waiting for the next alignment instead would cost up to one screw period of
+   simulated time: 1.13 s of the quick scene's 7.65 s.)
 
 With ``ROLLCOMP_DEM_WALL_BUDGET`` (s) set, a run that exceeds that wall time stops at the next output interval
 (``status: stopped``) and writes what it has.
@@ -206,14 +209,13 @@ class B050HRun:
         from dem.walls.motion import theta_omega  # noqa: PLC0415
         return theta_omega(self.walls.arrays, self.walls.walls_with("screw")[0], t)
 
-    def _next_alignment(self, t):
-        """First time >= t when the screw angle θ is a multiple of 2π (screw at its operational speed)."""
+    def _last_alignment(self, t):
+        """Last time <= t when the screw angle θ was a multiple of 2π at the current speed (t itself if ω = 0)."""
         th, om = self._screw_theta(t)
         if om == 0:
             return t
-        n = th / (2 * math.pi)
-        target = (math.ceil(n - 1e-9) if om > 0 else math.floor(n + 1e-9)) * 2 * math.pi
-        return t + max(0.0, (target - th) / om)
+        frac = (th if om > 0 else -th) % (2 * math.pi)
+        return t - frac / abs(om)
 
     # ---------------------------------------------------------------- run
     def run(self) -> dict:
@@ -236,7 +238,7 @@ class B050HRun:
                                  attrs={"scene": sc.name, "cg_planes": self.cg_planes.tolist(),
                                         "cg_half_width": self.cg_half, "dt": self.dt})
         phase = "loading"
-        t_transient = t_steady = t_gather = t_end = None
+        t_transient = t_steady = t_gather = t_end = phase_origin = None
         steady_reached = False
         detector = None
         next_full = 0.0
@@ -320,25 +322,16 @@ class B050HRun:
                     if detector.add(t, rate):
                         steady_reached = True
                         phase, t_steady = "steady", t
-                        t_gather = self._next_alignment(t)
-                        self._event("steady", t, sigma=detector.last_sigma.tolist(),
-                                    gathering_from=t_gather)
+                        self._event("steady", t, sigma=detector.last_sigma.tolist(), gathering_from=t)
                     elif t - t_transient >= d.steady.max_transient_time - 0.5 * self.dt:
                         phase, t_steady = "steady", t
-                        t_gather = self._next_alignment(t)
                         self._event("steady_not_reached", t, sigma=None if detector.last_sigma is None else
-                                    detector.last_sigma.tolist(), gathering_from=t_gather)
-                    if phase == "steady" and t_gather - t < 0.5 * self.out_dt:
-                        phase = "gathering"
-                        t_gather = t
+                                    detector.last_sigma.tolist(), gathering_from=t)
+                    if phase == "steady":   # gather from now on; the phase origin is the last screw alignment
+                        phase, t_gather = "gathering", t
                         t_end = t_gather + d.gathering_periods * self.T_S
-                        self._event("gathering", t, until=t_end)
-                elif phase == "steady":
-                    if t_gather - t < 0.5 * self.out_dt:
-                        phase = "gathering"
-                        t_gather = t
-                        t_end = t_gather + d.gathering_periods * self.T_S
-                        self._event("gathering", t, until=t_end)
+                        phase_origin = self._last_alignment(t)
+                        self._event("gathering", t, until=t_end, phase_origin=phase_origin)
                 elif phase == "gathering":
                     if t >= t_end - 1e-6 * self.out_dt:   # first output time at or after the end: CG needs the whole window
                         self._event("end", t)
@@ -359,9 +352,11 @@ class B050HRun:
                              volume_rate=np.asarray(S.rate, float).reshape(len(S.times), len(self.planes)),
                              scene_text=sc.source_text, extra=extra, phase=np.asarray(S.phase, np.int8),
                              plane_names=["z0", "z1", "z2", "z3", "z4"][:len(self.planes)],
-                             attrs={"scene": sc.name, "period": self.T_S})
+                             attrs={"scene": sc.name, "period": self.T_S,
+                                    **({} if phase_origin is None else {"phase_origin": float(phase_origin)})})
         metrics = self._metrics(status, error, steady_reached, t_transient, t_steady, t_gather, t_end,
                                 n_plane_sum, n_all_sum, n_plane_snaps, time.perf_counter() - wall0)
+        metrics["phase_origin"] = phase_origin
         _write_json_atomic(self.outdir / "metrics.json", metrics)
         if status == "failed":
             raise SimulationError(error)

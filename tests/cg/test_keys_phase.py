@@ -97,3 +97,19 @@ def test_phase_average_errors():
         phase_average(t, rho, p, period=0.5, threshold=0.5, n_bins=20)
     with pytest.raises(PhaseError, match="period"):
         phase_average(t, rho, p, period=-1.0, threshold=0.5)
+
+
+def test_phase_origin_separate_from_window_start():
+    """A window starting 0.37 T after the phase origin gives the same phase bins as one starting at it: the phase
+    of every snapshot is measured from t_ref, the window [t_start, t_start + N T) only selects snapshots."""
+    T, nb, N = 1.0, 20, 2
+    dt = T / nb
+    t = np.arange(0.0, 4.0 * T, dt)
+    f = np.sin(2 * np.pi * t / T)[:, None] + 2.0                      # mass density, periodic with origin 0
+    p = np.repeat((f * np.cos(2 * np.pi * t / T)[:, None])[:, :, None], 3, axis=2)
+    ref = phase_average(t, f, p, period=T, threshold=0.0, n_bins=nb, n_periods=N, t_ref=0.0)
+    late = phase_average(t, f, p, period=T, threshold=0.0, n_bins=nb, n_periods=N, t_ref=0.0, t_start=0.35 * T)
+    assert np.allclose(late.mass_density, ref.mass_density, atol=1e-12)
+    assert np.allclose(late.mass_density[:, 0], np.sin(2 * np.pi * np.arange(nb) / nb) + 2.0, atol=1e-12)
+    with pytest.raises(PhaseError, match="t_start"):
+        phase_average(t, f, p, period=T, threshold=0.0, n_bins=nb, n_periods=4, t_ref=0.0, t_start=0.35 * T)

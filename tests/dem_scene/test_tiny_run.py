@@ -35,6 +35,14 @@ def test_phases_are_logged_in_order(tiny_run):
     assert m["t_gathering_end"] - m["t_gathering"] == pytest.approx(scene.dem.gathering_periods * T,
                                                                       abs=1.01 * scene.dem.output_interval)
     assert json.loads((out / "metrics.json").read_text())["steps"] == m["steps"]
+    # gathering starts when the steady state is declared; the phase origin is the last screw alignment before it:
+    # θ(t0) = ω_S f t_transient + ω_S (t0 − t_transient) ≡ 0 mod 2π (loading at the reduced screw speed f ω_S)
+    t0 = m["phase_origin"]
+    assert m["t_gathering"] - T < t0 <= m["t_gathering"]
+    w, f = scene.device.screw.omega, scene.dem.loading.screw_speed_fraction
+    turns = (w * f * m["t_transient"] + w * (t0 - m["t_transient"])) / (2 * np.pi)
+    assert abs(turns - round(turns)) < 1e-9
+    assert read_throughput(out / "throughput.h5")["attrs"]["phase_origin"] == pytest.approx(t0)
 
 
 def test_particle_bookkeeping_is_exact_at_every_output(tiny_run):

@@ -46,10 +46,13 @@ def test_tiny_deck_geometry_motion_and_schedule(tiny, dry):
     assert n_out * plan["dt"] == pytest.approx(tiny.dem.output_interval)
     assert text.count(f"\nrun {n_out}\n") == round(plan["t_end"] / plan["output_interval"])
     assert text.count("delete_atoms region outlet compress no") == text.count(f"\nrun {n_out}\n")
-    # gathering starts when the screw angle is a multiple of 2π (loading at a quarter speed)
+    # the phase origin is the last time at or before the gathering start when the screw angle (loading at a quarter
+    # speed) was a multiple of 2π
     w = 2 * np.pi / T
-    theta = 0.25 * w * plan["t_transient"] + w * (plan["t_gathering"] - plan["t_transient"])
-    assert abs(theta / (2 * np.pi) - round(theta / (2 * np.pi))) < w * plan["output_interval"] / (2 * np.pi)
+    t0 = plan["phase_origin"]
+    theta = 0.25 * w * plan["t_transient"] + w * (t0 - plan["t_transient"])
+    assert abs(theta / (2 * np.pi) - round(theta / (2 * np.pi))) < 1e-9
+    assert plan["t_gathering"] - T < t0 <= plan["t_gathering"]
     assert json.loads((deck_dir / "schedule.json").read_text())["t_end"] == plan["t_end"]
 
 
