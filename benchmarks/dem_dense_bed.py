@@ -4,7 +4,9 @@ The bed is the engine-neutral definition of ``dem.liggghts.dense_bed`` (n polydi
 Table 3.2 materials, Hertz + tangential history + CDT rolling, a box of six plane walls, dt = 1e-6 s, gravity).
 Protocol for each n: settle the lattice under gravity (the bed's ``n_settle`` steps; by LIGGGHTS when it is on
 PATH, so both engines are timed from the identical settled state, else by this engine), then time ``--steps``
-steps for threads = 1 and 2 with CDT rolling and with rolling off (contact history starts empty, as in the
+steps for threads = 1 and 2 with CDT rolling, with rolling off, and with the elasto-plastic adhesive normal law of
+chapters 4-5 (cohesion on; stiffness matched to the Hertz bed, see _cohesive_stiffness) instead of Hertz (contact
+history starts empty, as in the
 LIGGGHTS restart). Prints µs per particle-step
 (wall time of the stepping loop / (steps · particles)), the neighbour-rebuild share, the 1 -> 2 thread speed-up,
 and the LIGGGHTS µs per particle-step for the same bed and protocol (np = 1) and the time ratio.
@@ -34,21 +36,47 @@ from dem.liggghts.dense_bed import dense_bed  # noqa: E402
 from dem.plane_standin import Planes  # noqa: E402
 
 
-def _setup(bed, rolling, threads, particles):
+def _cohesive_stiffness(bed):
+    """k_e^max (N/m): the Hertz normal stiffness k_n = (4/3) Y* sqrt(R* δ) of two mean spheres at the overlap that
+    carries the weight of a column of the bed (δ from F = m g · (bed height / 2 r), F = (4/3) Y* sqrt(R*) δ^1.5), so
+    that the cohesive bed has contacts of the same stiffness and duration as the Hertz bed it is timed against."""
     m = bed.materials
-    mt = MaterialTable()
+    r = 0.9e-3
+    Ys = m["youngs_particle"] / (2 * (1 - m["poisson"] ** 2))
+    Rs = r / 2
+    F = m["density"] * 4 / 3 * np.pi * r ** 3 * 9.81 * (bed.box_hi[2] - bed.box_lo[2]) / (2 * r)
+    delta = (F / (4 / 3 * Ys * np.sqrt(Rs))) ** (2 / 3)
+    return 4 / 3 * Ys * np.sqrt(Rs * delta)
+
+
+def _setup(bed, rolling, threads, particles, cohesion=False):
+    m = bed.materials
+    if cohesion:
+        from dem.contact.normal_elastoplastic import CohesiveMaterialTable  # noqa: PLC0415
+        mt = CohesiveMaterialTable()
+    else:
+        mt = MaterialTable()
     mt.add(Material("particle", m["youngs_particle"], m["poisson"], m["density"]))
     mt.add(Material("steel", m["youngs_wall"], m["poisson"], 7800.0))
     mt.set_pair(0, 0, restitution=m["e_pp"], mu_slide=m["mu_pp"], mu_roll=m["mu_r_pp"])
     mt.set_pair(0, 1, restitution=m["e_pw"], mu_slide=m["mu_pw"], mu_roll=m["mu_r_pw"])
+    if cohesion:   # thesis-like ratios (Table 5.1: k_e^max / k_p = 5, k_c / k_p = 0.2 ... 1, φ = 0.05)
+        ke = _cohesive_stiffness(bed)
+        for b in (0, 1):
+            mt.set_cohesion(0, b, k_p=0.2 * ke, k_e_max=ke, k_c=0.1 * ke, phi=0.05)
     walls = Planes()
     for d in range(3):
         n = np.zeros(3)
         n[d] = 1.0
         walls.add_plane(np.asarray(bed.box_lo), n, material=1)
         walls.add_plane(np.asarray(bed.box_hi), -n, material=1)
-    return DemSetup(materials=mt, dt=bed.dt, particles=particles, contact=ContactModel(rolling=rolling),
-                    gravity=bed.gravity, walls=walls, skin=bed.skin, threads=threads, v_max=1.0, progress=False)
+    if cohesion:
+        import dem.contact.normal_elastoplastic  # noqa: F401,PLC0415  -- registers the "elastoplastic" piece
+        model = ContactModel(normal="elastoplastic", rolling=rolling)
+    else:
+        model = ContactModel(rolling=rolling)
+    return DemSetup(materials=mt, dt=bed.dt, particles=particles, contact=model, gravity=bed.gravity, walls=walls,
+                    skin=bed.skin, threads=threads, v_max=1.0, progress=False, dt_override=cohesion)
 
 
 def _time(sim, steps):
@@ -74,15 +102,18 @@ def settle_ours(bed, settle_steps):
                      sim.ids.copy()), 1e6 * wall / (settle_steps * bed.n)
 
 
-def engine_rows(bed, state, steps, threads_list=(1, 2), repeat=1):
+VARIANTS = (("cdt", False), ("none", False), ("cdt", True))   # (rolling, cohesion): Hertz+CDT, Hertz, elasto-plastic+CDT
+
+
+def engine_rows(bed, state, steps, threads_list=(1, 2), repeat=1, variants=VARIANTS):
     contacts = None
     rows = []
-    for rolling in ("cdt", "none"):
+    for rolling, cohesion in variants:
         for th in threads_list:
             numba.set_num_threads(th)
             best = None
             for _ in range(repeat):          # the minimum over repeats is the least load-disturbed sample
-                s = Simulation(_setup(bed, rolling, th, copy.deepcopy(state)))
+                s = Simulation(_setup(bed, rolling, th, copy.deepcopy(state), cohesion))
                 res = _time(s, steps)
                 if best is None or res[0] < best[0]:
                     best = res
@@ -91,7 +122,8 @@ def engine_rows(bed, state, steps, threads_list=(1, 2), repeat=1):
                 d = np.linalg.norm(s.position[s.NB[1]] - np.repeat(s.position, np.diff(s.NB[0]), axis=0), axis=1)
                 rr = s.radius[s.NB[1]] + np.repeat(s.radius, np.diff(s.NB[0]))
                 contacts = int(np.sum(d < rr))
-            rows.append(dict(n=bed.n, rolling=rolling, threads=th, us=1e6 * wall / (steps * bed.n),
+            rows.append(dict(n=bed.n, rolling=rolling + (" + cohesion" if cohesion else ""), threads=th,
+                             us=1e6 * wall / (steps * bed.n),
                              rebuilds=nreb, rebuild_share=min(1.0, nreb * per / wall), steps=steps))
     return rows, contacts
 

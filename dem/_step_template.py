@@ -142,10 +142,8 @@ def pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt
     nch = chunks.shape[0] - 1
     H = hist.shape[1]
     for c in prange(nch):
-        fb = fbuf[c]
+        fb = fbuf[c]        # all zero on entry: sum_forces clears every row it has read
         tb = tbuf[c]
-        fb[:, :] = 0.0
-        tb[:, :] = 0.0
         best = 0.0
         bi = -1
         for i in range(chunks[c], chunks[c + 1]):
@@ -197,7 +195,8 @@ def pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt
 @njit(parallel=True, cache=True)
 def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
                Pn, Pt, Pr, dt, wov, wovidx, inertia, kick_dt):
-    """F = m g + Σ chunk buffers + wall contacts; then, if kick_dt > 0, the closing half kick of velocity Verlet."""
+    """F = m g + Σ chunk buffers (each row cleared once read) + wall contacts; then, if kick_dt > 0, the closing
+    half kick of velocity Verlet."""
     n = x.shape[0]
     nch = fbuf.shape[0]
     for c in prange(nch):
@@ -215,13 +214,19 @@ def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, w
             b0 = 0.0
             b1 = 0.0
             b2 = 0.0
-            for q in range(nch):
+            for q in range(nch):        # read and clear (the next pair_forces accumulates into zeros)
                 a0 += fbuf[q, i, 0]
                 a1 += fbuf[q, i, 1]
                 a2 += fbuf[q, i, 2]
                 b0 += tbuf[q, i, 0]
                 b1 += tbuf[q, i, 1]
                 b2 += tbuf[q, i, 2]
+                fbuf[q, i, 0] = 0.0
+                fbuf[q, i, 1] = 0.0
+                fbuf[q, i, 2] = 0.0
+                tbuf[q, i, 0] = 0.0
+                tbuf[q, i, 1] = 0.0
+                tbuf[q, i, 2] = 0.0
             f[i, 0] = a0
             f[i, 1] = a1
             f[i, 2] = a2
