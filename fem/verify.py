@@ -14,7 +14,8 @@ import numpy as np
 
 __all__ = ["run_cases", "case_mass_balance_steady", "case_uniform_inlet_width_symmetry",
            "case_mesh_convergence_peak_pressure", "case_die_compaction_density_curve",
-           "case_johanson_peak_pressure_ratio", "case_inlet_period_in_nip"]
+           "case_johanson_peak_pressure_ratio", "case_inlet_period_in_nip",
+           "case_mass_balance_periodic"]
 
 _CACHE: dict = {}
 
@@ -190,18 +191,7 @@ def case_inlet_period_in_nip(quick: bool = False) -> list[dict]:
     """Periodic inlet u_z = U (1 + a sin(2πt/T_S − πx/w)): ribbon density and pressure at A and B oscillate with T_S.
 
     Fit over at least two periods after the transient; reports amplitude and the inlet-to-gap phase lag."""
-    from fem.stage import _default_speed, periodic_inlet, run_settings
-    key = ("periodic", quick)
-    if key not in _CACHE:
-        st = _base(quick, mu_seal=0.4)
-        T = st.period
-        t_tr = 2.5 if quick else 4.0
-        st = replace(st, t_end=t_tr + 2.0 * T + 1e-9, record_from=t_tr)
-        U = _default_speed(st)
-        amp = 0.2
-        m = run_settings(st, periodic_inlet(U, amp, T, st.geometry.w_roll))
-        _CACHE[key] = (st, U, amp, m)
-    st, U, amp, m = _CACHE[key]
+    st, U, amp, m = _periodic_run(quick)
     s = m["_series"]
     t = s["times"]
     T = st.period
@@ -220,6 +210,49 @@ def case_inlet_period_in_nip(quick: bool = False) -> list[dict]:
     return out
 
 
+def _periodic_run(quick: bool):
+    """Periodic inlet u_z = U (1 + a sin(2πt/T_S − πx/w)), seals with μ = 0.4, marched past the transient and
+    recorded over two screw periods (shared by the period and the periodic mass-balance cases)."""
+    from fem.stage import _default_speed, periodic_inlet, run_settings
+    key = ("periodic", quick)
+    if key not in _CACHE:
+        st = _base(quick, mu_seal=0.4)
+        T = st.period
+        t_tr = 2.5 if quick else 4.0
+        st = replace(st, t_end=t_tr + 2.0 * T + 1e-9, record_from=t_tr)
+        U = _default_speed(st)
+        amp = 0.2
+        m = run_settings(st, periodic_inlet(U, amp, T, st.geometry.w_roll))
+        _CACHE[key] = (st, U, amp, m)
+    return _CACHE[key]
+
+
+def case_mass_balance_periodic(quick: bool = False) -> dict:
+    """Mass balance in the periodic steady state: with the periodic inlet of :func:`case_inlet_period_in_nip`, the
+    outlet mass rate ∫_out ρ u·n averaged over the last screw period equals the inlet rate ∫_in ρ_in |u·n| over the
+    same period within 1 %.  In a periodic state the stored mass ∫ρ dx returns to its value after one period, so
+    the period means must agree; the case also requires the storage rate and the mass removed by the density clip
+    (the only sink of the discrete scheme, fem/flow/solver.py) to stay below 1 % of the inflow, so that the
+    agreement is not a cancellation of a still-filling nip against a clip."""
+    st, U, amp, m = _periodic_run(quick)
+    s = m["_series"]
+    n = max(2, int(round(st.period / st.flow.dt)))
+    t = s["times"][-n:]
+    qi, qo = float(np.mean(s["mass_in"][-n:])), float(np.mean(s["mass_out"][-n:]))
+    M = s["mass_total"][-n:]
+    storage = float((M[-1] - M[0]) / (t[-1] - t[0])) if len(t) > 1 else float("nan")
+    clipped = float(np.sum(s["clipped_mass"][-n:]) / (n * st.flow.dt))
+    c = _case("mass_balance_periodic", "outlet_mass_rate_period_mean", "m^3/s (relative density x volume rate)",
+              qi, qo, 0.01,
+              {"inlet_speed_m_s": U, "inlet_amplitude": amp, "rho_in": st.flow.rho_in, "mu_seal": st.flow.mu_seal,
+               "window_s": [float(t[0]), float(t[-1])], "storage_rate_over_inflow": storage / qi,
+               "clipped_rate_over_inflow": clipped / qi,
+               "ribbon_density_estimate": m["ribbon_density_estimate"], "ribbon_density_mean": m["ribbon_density_mean"],
+               "quick": quick, "expected_is": "mean inlet mass rate over the last screw period"})
+    c["passed"] = bool(c["passed"] and abs(storage) <= 0.01 * qi and abs(clipped) <= 0.01 * qi)
+    return c
+
+
 def _peak_last_period(st, s) -> float:
     """Peak over the roll angle of the mean of both rolls' pressure on the centre line, mean over the last period."""
     n = max(1, int(round(st.period / st.flow.dt)))
@@ -228,39 +261,81 @@ def _peak_last_period(st, s) -> float:
     return float(np.mean(np.max(p[:, :, j], axis=1)))
 
 
+def _profile_last_period(st, s) -> dict:
+    """Centre-line pressure profile (mean of both rolls, mean over the last period) and what the convergence case
+    reports of it: the peak, its roll angle, the pressure at the minimum gap (θ = 0, on the outlet row) and the
+    roll separating force per unit width F_y / w_R (mean of both rolls)."""
+    n = max(1, int(round(st.period / st.flow.dt)))
+    p = 0.5 * (s["pressure_upper"][-n:] + s["pressure_lower"][-n:])
+    pm = np.mean(p[:, :, p.shape[2] // 2], axis=0)
+    th = np.asarray(s["roll_angle"])
+    fy = 0.5 * (np.abs(s["force_upper"][-n:, 1]) + np.abs(s["force_lower"][-n:, 1]))
+    return {"peak": _peak_last_period(st, s), "peak_angle_deg": float(np.degrees(th[int(np.argmax(pm))])),
+            "p_gap": float(pm[0]), "force_per_width": float(np.mean(fy)) / st.geometry.w_roll}
+
+
+def _richardson(v, h_ratio: float) -> tuple[float, float]:
+    """Observed order p = log_r(|v1 − v2| / |v2 − v3|) and P∞ = v3 + (v3 − v2)/(r^p − 1) (nan if not monotone)."""
+    v1, v2, v3 = v
+    d1, d2 = v2 - v1, v3 - v2
+    if d2 == 0 or d1 == 0 or np.sign(d1) != np.sign(d2):
+        return float("nan"), float("nan")
+    order = math.log(abs(d1) / abs(d2)) / math.log(h_ratio)
+    return order, (v3 + d2 / (h_ratio ** order - 1) if order > 0 else float("nan"))
+
+
+#: observed orders accepted as consistent with the scheme: the roll pressure is a stress, one derivative of the Q1
+#: velocity, so its formal pointwise order is 1 (at most 2 where it superconverges); an order far outside this
+#: range on three meshes means they are not in the asymptotic range (the 3.9 of the previous session was such a case)
+ORDER_RANGE = (0.5, 2.5)
+
+
 def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     """Peak roll pressure of the marched (density-transported) steady state on 3 meshes refined by 2 in the profile.
 
     Uniform inlet, frictionless seals, so the solution does not vary over the width and one element layer in x is
     enough; velocity Q1 (the scene default).  Each mesh is marched to t_end (quick: 3.25 s, where the inlet and
     outlet mass rates of the three meshes agree within 5e-3, measured) and the peak is averaged over the last
-    period.  Richardson: observed order p = log2(|P1 − P2| / |P2 − P3|), P∞ = P3 + (P3 − P2)/(2^p − 1).
-    Passed when the finest value is within 5 % of the Richardson extrapolation (and the order is positive, i.e. the
-    differences shrink)."""
+    period.  The pressure is sampled every 0.1° of roll angle (241 points on the quick domain): the peak sits one
+    to two elements upstream of the outlet row (the ribbon-speed outlet lowers the pressure on the last row), and
+    the 13 samples (2° apart) used before missed it on meshes whose last element spans less than 2°.
+    Richardson: observed order p = log2(|P1 − P2| / |P2 − P3|), P∞ = P3 + (P3 − P2)/(2^p − 1).  Passed when the
+    differences shrink, the observed order lies in ORDER_RANGE (consistent with the scheme) and the finest value
+    is within 5 % of P∞.  The roll force per unit width, its order and the peak angle are reported alongside."""
     from fem.stage import _default_speed, run_settings, uniform_inlet
     st = _base(quick, mu_seal=0.0, degree_u=1)
-    st = replace(st, t_end=3.25 if quick else 5.0, record_from=0.0, n_x_out=3)
+    na = 241 if quick else 481
+    st = replace(st, t_end=3.25 if quick else 5.0, record_from=0.0, n_x_out=3, n_angle_out=na)
     U = _default_speed(st)
     refs = (1.0, 2.0, 4.0)
-    peaks, dofs, mass = [], [], []
+    rows, dofs, mass = [], [], []
     for r in refs:
         mp = replace(st.mesh, n_z=round(st.mesh.n_z * r), n_y=round(st.mesh.n_y * r), n_x=1)
         m = run_settings(replace(st, mesh=mp), uniform_inlet(U))
-        peaks.append(_peak_last_period(st, m["_series"]))
+        rows.append(_profile_last_period(st, m["_series"]))
         dofs.append(m["n_velocity_dofs"])
         mass.append(m["mass_balance_rel_error"])
-    p1, p2, p3 = peaks
-    ratio = abs(p1 - p2) / max(abs(p2 - p3), 1e-300)
+    peaks = [r["peak"] for r in rows]
+    forces = [r["force_per_width"] for r in rows]
     h_ratio = refs[1] / refs[0]
-    order = math.log(ratio) / math.log(h_ratio) if ratio > 0 else float("nan")
-    ok = np.isfinite(order) and order > 0
-    p_inf = p3 + (p3 - p2) / (h_ratio ** order - 1) if ok else float("nan")
-    rel = abs(p3 - p_inf) / abs(p_inf) if ok else float("inf")
-    return _case("mesh_convergence_peak_pressure", "peak_pressure_finest", "Pa", p_inf if ok else p3, p3, 0.05,
-                 {"refinements": list(refs), "peaks_Pa": peaks, "velocity_dofs": dofs, "observed_order": order,
-                  "mass_balance_rel_error": mass, "t_end_s": st.t_end, "velocity_degree": 1, "quick": quick,
-                  "what": "marched steady state (density transported), mean over the last period"},
-                 rel_error=rel)
+    order, p_inf = _richardson(peaks, h_ratio)
+    order_f, f_inf = _richardson(forces, h_ratio)
+    p3 = peaks[-1]
+    ok = np.isfinite(order) and ORDER_RANGE[0] <= order <= ORDER_RANGE[1]
+    rel = abs(p3 - p_inf) / abs(p_inf) if np.isfinite(p_inf) else float("inf")
+    c = _case("mesh_convergence_peak_pressure", "peak_pressure_finest", "Pa", p_inf if np.isfinite(p_inf) else p3,
+              p3, 0.05,
+              {"refinements": list(refs), "mesh_profiles": [[round(st.mesh.n_z * r), round(st.mesh.n_y * r)]
+                                                            for r in refs],
+               "peaks_Pa": peaks, "velocity_dofs": dofs, "observed_order": order,
+               "order_range_accepted": list(ORDER_RANGE), "peak_angle_deg": [r["peak_angle_deg"] for r in rows],
+               "pressure_at_gap_Pa": [r["p_gap"] for r in rows], "force_per_width_N_m": forces,
+               "force_observed_order": order_f, "force_richardson_N_m": f_inf, "n_angle_samples": na,
+               "mass_balance_rel_error": mass, "t_end_s": st.t_end, "velocity_degree": 1, "quick": quick,
+               "what": "marched steady state (density transported), mean over the last period"},
+              rel_error=rel)
+    c["passed"] = bool(c["passed"] and ok)
+    return c
 
 
 def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dict:
@@ -346,4 +421,5 @@ def run_cases(quick: bool = False) -> list[dict]:
     cases += case_johanson_peak_pressure_ratio(quick)
     cases.append(case_mesh_convergence_peak_pressure(quick))
     cases += case_inlet_period_in_nip(quick)
+    cases.append(case_mass_balance_periodic(quick))
     return cases

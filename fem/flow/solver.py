@@ -7,7 +7,8 @@ Momentum (quasi-static, inertia neglected), weak form for all v with v = 0 on th
 
 with σ from stress.py (DPC cap, associated flow, regularised by ε̇_0 and c_v), n the exact analytic normal of each
 wall (roll cylinders, seal and chamber planes), v_w = ω × (x − x_axis) on the rolls and 0 on seals and walls.
-Inlet: u = u_in(x, y, t) (all three components, the normal component of a wall removed on the inlet edge nodes);
+Inlet: u = u_in(x, y, t) (all three components, the normal component of a wall removed on the inlet edge nodes and
+the field rescaled so that its flux ∫ u·n dA is the one prescribed);
 outlet (minimum gap): u_z = ω_R R, u_y = 0, u_x traction free ("ribbon_speed", default) or traction free.
 
 Mass (backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
@@ -166,6 +167,17 @@ class NipFlow:
         self.inlet_dofs = dolfinx.fem.locate_dofs_topological(V, fdim, inlet_facets)
         self.inlet_xyz = V.tabulate_dof_coordinates()[self.inlet_dofs]
         self.inlet_wall_normals = self._inlet_wall_normals(self.inlet_xyz)
+        # flux weights ∫_inlet φ_i dA of the z components of the owned inlet dofs: the discrete inflow of a nodal
+        # inlet field is Σ_i w_i u_z,i exactly (the inlet is the plane z = z_in), used to keep the prescribed flux
+        # when the wall-normal component is removed on the inlet edge nodes (see _set_inlet)
+        _wf = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(
+            ufl.TestFunction(V)[2] * ufl.Measure("ds", domain=mesh, subdomain_data=facet_tags)(T["inlet"])))
+        _wf.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        n_own_u = V.dofmap.index_map.size_local
+        own = self.inlet_dofs < n_own_u
+        self._inlet_own = own
+        self._inlet_wz = _wf.array_r.reshape(-1, 3)[self.inlet_dofs[own], 2].copy()
+        _wf.destroy()
         self.bc_u = dolfinx.fem.dirichletbc(self.u_in, self.inlet_dofs)
         bcs_u = [self.bc_u]
         if s.outlet == "ribbon_speed":
@@ -280,9 +292,16 @@ class NipFlow:
         vals = np.asarray(self.inlet(self.inlet_xyz, t), float).reshape(-1, 3).copy()
         if not np.all(np.isfinite(vals)):
             raise FlowSolverError(f"inlet velocity at t = {t:.6g} s contains non-finite values")
-        # the inlet nodes on a wall move along it (u·n = 0 there), else the first element row leaks through the wall
+        # the inlet nodes on a wall move along it (u·n = 0 there), else the first element row leaks through the wall;
+        # the removed normal component would also remove a mesh-dependent part of the prescribed feed (measured:
+        # 8, 4, 2, 1 % of a uniform inflow on the quick domain with Q1 and n_y = 2, 4, 8, 16, whose edge nodes lie
+        # on the roll at 23.6°), so the whole inlet field is rescaled to the flux it had before the projection
+        q0 = self.comm.allreduce(float(np.dot(self._inlet_wz, vals[self._inlet_own, 2])))
         for i, n in self.inlet_wall_normals:
             vals[i] -= np.sum(vals[i] * n, axis=1)[:, None] * n
+        q1 = self.comm.allreduce(float(np.dot(self._inlet_wz, vals[self._inlet_own, 2])))
+        if q0 > 0 and q1 > 0:
+            vals *= q0 / q1
         self.u_in.x.array.reshape(-1, 3)[self.inlet_dofs] = vals
         self.u_in.x.scatter_forward()
 

@@ -60,6 +60,16 @@ def test_periodic_inlet_period_in_nip():
         _check(c)
 
 
+@pytest.mark.slow
+def test_periodic_state_mass_balance():
+    # the same periodic-inlet run (cached in fem.verify): mass conservation over the last screw period, with the
+    # storage rate and the density clip below 1 % of the inflow (periodic steady state, not a cancellation)
+    c = verify.case_mass_balance_periodic(True)
+    _check(c)
+    assert abs(c["parameters"]["clipped_rate_over_inflow"]) < 0.01
+    assert abs(c["parameters"]["storage_rate_over_inflow"]) < 0.01
+
+
 def test_settings_from_scene_maps_the_b050h_values():
     from pipeline.scene import load_scene
     from fem.stage import settings_from_scene
