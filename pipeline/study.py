@@ -47,7 +47,7 @@ __all__ = ["Rung", "Ladder", "ladders", "run_study", "write_markdown", "apply_ov
            "doc_tag", "FIELDS", "STAGES"]
 
 FIELDS = ["stage", "knob", "rung", "preset", "wall_time_s", "cpu_time_s", "load_avg", "output", "value", "error",
-          "noise_floor", "status"]
+          "noise_floor", "status", "scene_diff"]
 SEED_KNOB = "realisation (seed)"
 PRESET_KNOB = "preset (end to end)"
 DEM_THROUGH_FEM_KNOB = "DEM knob through the FEM"
@@ -339,6 +339,25 @@ def _rung_rows(lad: Ladder, rung: Rung, i: int, outs: dict, ref_out: dict, timin
     return rows
 
 
+def _flat(d: Any, pre: str = "") -> dict:
+    if not isinstance(d, dict):
+        return {pre: d}
+    out = {}
+    for k, v in d.items():
+        out.update(_flat(v, f"{pre}.{k}" if pre else str(k)))
+    return out
+
+
+def scene_diff(ran_yaml: Path, now_text: str) -> str:
+    """The scene keys (``key=value it ran with``) where a finished rung's ``scene.yaml`` differs from the rung as the
+    current base scene defines it (name and description ignored): a rung read back from an older scene says so."""
+    if not ran_yaml.exists():
+        return ""
+    a, b = _flat(yaml.safe_load(ran_yaml.read_text())), _flat(yaml.safe_load(now_text))
+    keys = sorted(k for k in set(a) | set(b) if k not in ("name", "description") and a.get(k) != b.get(k))
+    return "; ".join(f"{k}={a.get(k)}" for k in keys)
+
+
 def _is_base(base_data: dict, rung: Rung) -> bool:
     """True when the rung's overrides leave the base scene unchanged (it is the base run)."""
     return apply_overrides(base_data, rung.overrides) == base_data
@@ -528,9 +547,13 @@ def run_study(scene, root: Path, stages=STAGES, quick: bool = False,
                             upstream_wall_time_s=up_wall, upstream_cpu_time_s=up_cpu)
                 done.write_text(json.dumps(prev, indent=1, default=float) + "\n")
             timing = {k: prev[k] for k in ("wall_time_s", "cpu_time_s", "load_avg")}
+            diff = scene_diff(rroot / "scene.yaml", text)
+            if diff:
+                log(f"study: rung {rung.label} of {lad.knob!r} ran with another scene: {diff}")
             if prev["status"] != "ok":
                 rows.append(dict(stage=lad.stage, knob=lad.knob, rung=rung.label, preset=rung.preset or "",
-                                 **timing, output="", value="", error="", noise_floor="", status=prev["status"]))
+                                 **timing, output="", value="", error="", noise_floor="", status=prev["status"],
+                                 scene_diff=diff))
                 _write_rows(csv_path, rows)
                 continue
             outs = extract_outputs(rroot, period)
@@ -538,6 +561,8 @@ def run_study(scene, root: Path, stages=STAGES, quick: bool = False,
             if ref_out is None:
                 ref_out, i = outs, 0
             new = _rung_rows(lad, rung, i, outs, ref_out, timing)
+            for r in new:
+                r["scene_diff"] = diff
             for r in new if missing else ():       # the finer rungs failed or were not run: say so
                 r["status"] = f"reference ({', '.join(missing)} not available)"
             rows += new
@@ -752,7 +777,8 @@ def write_markdown(csv_path: Path, md_path: Path, scene, tolerance: float = 0.05
         lines.append(f"| {r['stage']} | {r['knob']} | {r['rung']} | {_fmt(r['wall_time_s'], '.1f')} | "
                      f"{_fmt(r.get('cpu_time_s', ''), '.1f')} | {_fmt(r.get('load_avg', ''), '.1f')} | "
                      f"{r['output']} | {_fmt(r['value'], '.4g')} | {_fmt(r['error'], '.2e')} | "
-                     f"{_fmt(r.get('noise_floor', ''), '.2e')} | {r['status']} |")
+                     f"{_fmt(r.get('noise_floor', ''), '.2e')} | {r['status']}"
+                     + (f" (ran with {r['scene_diff']})" if r.get("scene_diff") else "") + " |")
     lines += ["", f"## Cheapest rung (CPU time) within {tolerance:.0%} of the reference, per knob and output", ""]
     for key in sorted({(r["stage"], r["knob"], r["output"]) for r in rows if r["output"]}):
         if key[1] in ("noise floor", SEED_KNOB):

@@ -229,3 +229,13 @@ def test_splice_docs_keeps_the_hand_written_text_and_is_idempotent(tmp_path):
     splice_docs(csv_path, doc, scene)
     twice = doc.read_text()
     assert twice == once + "\nAfter the table, hand-written.\n"       # replaced in place, nothing duplicated
+
+
+def test_scene_diff_names_the_keys_a_rung_ran_with(tmp_path):
+    from pipeline.study import scene_diff
+    ran = tmp_path / "scene.yaml"
+    ran.write_text("name: a\ndescription: x\ndevice: {rolls: {gap_fem: 0.002, omega_rpm: 6.0}}\n")
+    assert scene_diff(ran, "name: b\ndescription: y\ndevice: {rolls: {gap_fem: 0.002, omega_rpm: 6.0}}\n") == ""
+    assert scene_diff(ran, "name: b\ndevice: {rolls: {gap_fem: 0.0032, omega_rpm: 6.0}}\n") == \
+        "device.rolls.gap_fem=0.002"
+    assert scene_diff(tmp_path / "missing.yaml", "name: b\n") == ""
