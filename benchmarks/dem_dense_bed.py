@@ -8,7 +8,8 @@ steps for threads = 1 and 2 with CDT rolling, with rolling off, and with the ela
 chapters 4-5 (cohesion on; stiffness matched to the Hertz bed, see _cohesive_stiffness) instead of Hertz (contact
 history starts empty, as in the
 LIGGGHTS restart). Prints µs per particle-step
-(wall time of the stepping loop / (steps · particles)), the neighbour-rebuild share, the 1 -> 2 thread speed-up,
+(wall time of the stepping loop / (steps · particles); also the process CPU time per particle-step, which with one
+thread is robust to other jobs on the machine), the neighbour-rebuild share, the 1 -> 2 thread speed-up,
 and the LIGGGHTS µs per particle-step for the same bed and protocol (np = 1) and the time ratio.
 
     .venv/bin/python benchmarks/dem_dense_bed.py [--n 20000 80000] [--settle 3000] [--steps 500] [--no-liggghts]
@@ -80,17 +81,18 @@ def _setup(bed, rolling, threads, particles, cohesion=False):
 
 
 def _time(sim, steps):
-    sim.run(sim.t + 20 * sim.setup.dt)          # compile / warm
-    r0, w0 = sim.stats[0], time.perf_counter()
+    sim.run(sim.t + 120 * sim.setup.dt)          # compile / warm (the first ~100 steps after a start run slower)
+    r0, w0, c0 = sim.stats[0], time.perf_counter(), time.process_time()
     sim.run(sim.t + steps * sim.setup.dt)
     wall = time.perf_counter() - w0
+    cpu = time.process_time() - c0      # all threads of the process: with 1 thread the load-robust figure
     nreb = int(sim.stats[0] - r0)
     # cost of one rebuild (same code path as inside the loop), measured separately
     t0 = time.perf_counter()
     for _ in range(3):
         sim._rebuild(sim.ids)
     per_rebuild = (time.perf_counter() - t0) / 3
-    return wall, nreb, per_rebuild
+    return wall, nreb, per_rebuild, cpu
 
 
 def settle_ours(bed, settle_steps):
@@ -117,13 +119,13 @@ def engine_rows(bed, state, steps, threads_list=(1, 2), repeat=1, variants=VARIA
                 res = _time(s, steps)
                 if best is None or res[0] < best[0]:
                     best = res
-            wall, nreb, per = best
+            wall, nreb, per, cpu = best
             if contacts is None:
                 d = np.linalg.norm(s.position[s.NB[1]] - np.repeat(s.position, np.diff(s.NB[0]), axis=0), axis=1)
                 rr = s.radius[s.NB[1]] + np.repeat(s.radius, np.diff(s.NB[0]))
                 contacts = int(np.sum(d < rr))
             rows.append(dict(n=bed.n, rolling=rolling + (" + cohesion" if cohesion else ""), threads=th,
-                             us=1e6 * wall / (steps * bed.n),
+                             us=1e6 * wall / (steps * bed.n), us_cpu=1e6 * cpu / (steps * bed.n),
                              rebuilds=nreb, rebuild_share=min(1.0, nreb * per / wall), steps=steps))
     return rows, contacts
 
@@ -177,11 +179,11 @@ def main(argv=None):
             r["ratio"] = r["us"] / r["liggghts_us"] if ref and r["rolling"] == "cdt" else float("nan")
             table.append(r)
     print()
-    print("| n | rolling | threads | µs/particle-step | speed-up 1->T | rebuild share | rebuilds | LIGGGHTS np=1 µs "
-          "| ours/LIGGGHTS |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| n | rolling | threads | µs/particle-step | CPU µs/particle-step | speed-up 1->T | rebuild share | rebuilds "
+          "| LIGGGHTS np=1 µs | ours/LIGGGHTS |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in table:
-        print(f"| {r['n']} | {r['rolling']} | {r['threads']} | {r['us']:.3f} | {r['speedup']:.2f} | "
+        print(f"| {r['n']} | {r['rolling']} | {r['threads']} | {r['us']:.3f} | {r['us_cpu']:.3f} | {r['speedup']:.2f} | "
               f"{100 * r['rebuild_share']:.1f} % | {r['rebuilds']} | {r['liggghts_us']:.3f} | {r['ratio']:.2f} |")
     print(f"load average at end: {os.getloadavg()}")
 
