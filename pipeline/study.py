@@ -143,12 +143,13 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         # period) against wall time; times of these rows are the whole pipeline's (reused upstream runs included)
         Ladder("pipeline", PRESET_KNOB,
                [Rung("reference", {"fem.mesh.size": h_fem / 2, "fem.n_periods": 4 * n_fem})][quick:] + [
-                Rung("standard", {"fem.mesh.size": float(f"{h_fem / 1.4:.3g}"), "fem.n_periods": 4 * n_fem},
-                     "standard"),
+                Rung("standard", {"fem.n_periods": 4 * n_fem}, "standard"),
                 Rung("quick", {}, "quick")],
                PIPELINE_OUTPUTS,
-               "FEM fidelity of the presets on this scene's DEM run (the DEM part of a preset is the knob below); "
-               "``quick`` ladders leave out the reference (standard is then the finest rung)."),
+               "FEM fidelity of the presets on this scene's DEM run (the DEM part of a preset is the knob below): "
+               "reference h/2 and 4 n periods, standard 4 n periods (the nip's transient is the largest FEM error "
+               "measured on quick; h/1.4 was refused there by the FEM's overfeed check, its inlet integral being "
+               "mesh-dependent), quick the scene; ``quick`` ladders leave out the reference."),
         Ladder("pipeline", DEM_THROUGH_FEM_KNOB,
                [Rung("scene", {}), Rung(f"seed={scene.seed + 1}", {"seed": scene.seed + 1}),
                 Rung(f"dt={dt0 * 0.5:.2g}", {"dem.dt": dt0 * 0.5}),
