@@ -19,15 +19,51 @@ STATUS_NONFINITE = 2
 @njit(parallel=True, cache=True)
 def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_ids, H):
     """Wall candidate list: (particle i, wall w) when w's distance bound < r_i + skin, with the S contact slots
-    (sub-keys, history) of the same (id, wall) carried over from the old list. One distance evaluation per
-    (particle, wall), parallel over particles."""
+    (sub-keys, history) of the same (id, wall) carried over from the old list. Parallel over particles.
+
+    Coarse pre-test (the distance to a surface is 1-Lipschitz and w_distance is a lower bound of it): a wall whose
+    bound at the centre of a coarse cell of half-diagonal h is >= h + r_max + skin is farther than r_i + skin from
+    every particle in that cell, so it is skipped for them; the rest get one distance evaluation per (particle,
+    wall). Skipped pairs cannot touch before the next rebuild (the rebuild criterion bounds every approach by the
+    skin), so the contacts are the same as with every pair evaluated."""
     n = x.shape[0]
     near = np.zeros((n, max(nw, 1)), np.bool_)
     start = np.zeros(n + 1, np.int64)
+    if n == 0 or nw == 0:
+        return start, np.zeros(0, np.int64), np.full(0, -1, np.int64), np.zeros((0, H))
+    reach = r.max() + skin
+    cs = 2.0 * (2.0 * reach - skin)
+    lo = np.empty(3)
+    nc = np.empty(3, np.int64)
+    while True:
+        for d in range(3):
+            lo[d] = x[:, d].min()
+            nc[d] = int((x[:, d].max() - lo[d]) / cs) + 1
+        if nc[0] * nc[1] * nc[2] <= 4 * n + 8:
+            break
+        cs *= 2.0
+    h = 0.5 * np.sqrt(3.0) * cs
+    cell = np.empty(n, np.int64)
+    occupied = np.zeros(nc[0] * nc[1] * nc[2], np.bool_)
+    for i in range(n):
+        c0 = min(int((x[i, 0] - lo[0]) / cs), nc[0] - 1)
+        c1 = min(int((x[i, 1] - lo[1]) / cs), nc[1] - 1)
+        c2 = min(int((x[i, 2] - lo[2]) / cs), nc[2] - 1)
+        cell[i] = (c2 * nc[1] + c1) * nc[0] + c0
+        occupied[cell[i]] = True
+    occ = np.flatnonzero(occupied)
+    far = np.zeros((occupied.shape[0], nw), np.bool_)
+    for q in prange(occ.shape[0]):
+        cc = occ[q]
+        px = lo[0] + (cc % nc[0] + 0.5) * cs
+        py = lo[1] + ((cc // nc[0]) % nc[1] + 0.5) * cs
+        pz = lo[2] + (cc // (nc[0] * nc[1]) + 0.5) * cs
+        for ww in range(nw):
+            far[cc, ww] = w_distance(walls, ww, t, px, py, pz) >= h + reach
     for i in prange(n):
         c = 0
         for ww in range(nw):
-            if w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2]) < r[i] + skin:
+            if not far[cell[i], ww] and w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2]) < r[i] + skin:
                 near[i, ww] = True
                 c += 1
         start[i + 1] = c
