@@ -542,6 +542,8 @@ def run_study(scene, root: Path, stages=STAGES, quick: bool = False,
                 except Exception as exc:  # a failing rung is a result too (e.g. the guard refused the dt)
                     log(f"study: rung {rung.label} of {lad.knob!r} failed: {exc}")
                     status = f"failed: {str(exc).splitlines()[0][:120]}"
+                if status != "ok":       # a failed rung costs what it ran, not the pipeline it did not finish
+                    up_wall = up_cpu = 0.0
                 prev = dict(overrides=rung.overrides, wall_time_s=time.perf_counter() - t0 + up_wall,
                             cpu_time_s=_cpu_time() - c0 + up_cpu, load_avg=0.5 * (l0 + os.getloadavg()[0]),
                             status=status, ran=chain, reused={k: v.parent.name for k, v in sources.items()},
