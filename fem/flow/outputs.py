@@ -61,7 +61,11 @@ class NipProbe:
         self.x_A = -0.5 * geo.w_roll + ab_offset
         self.x_B = 0.5 * geo.w_roll - ab_offset
         inset = 1e-4 * geo.gap
-        th = np.clip(self.roll_angle, 1e-6 * self.theta_max, self.theta_max * (1 - 1e-5))
+        # the upstream end: the inset point must stay downstream of the inlet plane (z ≥ z_lo + inset), else it falls
+        # outside the mesh on an inlet that lies on the rolls at a large angle (45° on the tiny geometry)
+        th_hi = min(self.theta_max * (1 - 1e-5),
+                    float(np.arcsin(min((geo.z_gap - z_lo - 2 * inset) / (R + inset), 1.0))))
+        th = np.clip(self.roll_angle, 1e-6 * self.theta_max, th_hi)
         pts = {}
         for side, name in ((1, "upper"), (-1, "lower")):
             xs = np.concatenate([self.x, [self.x_A, self.x_B]])

@@ -1,0 +1,31 @@
+"""FEM flow on the tiny scene's nip, cut at a 45° roll angle (docs/fem-flow.md, "Mass"): with a uniform feed at the
+mass-balance ribbon density 0.65 it reaches its steady state within three screw periods with the inlet mass rate
+equal to the outlet mass rate and no density clipping; the full tiny domain (from 75°) jams instead."""
+import math
+from dataclasses import replace
+
+import h5py  # noqa: F401  -- before dolfinx
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+
+def test_tiny_nip_from_45_degrees_balances_mass():
+    from fem.stage import _default_speed, run_settings, settings_from_scene, uniform_inlet
+    from pipeline.scene import load_scene
+    st = settings_from_scene(load_scene("scenes/tiny.yaml"))
+    g = st.geometry
+    geo = replace(g, z_in=g.z_gap - g.radius * math.sin(math.radians(45.0)))
+    st = replace(st, geometry=geo, mesh=replace(st.mesh, n_z=8), t_end=3 * st.period, ribbon_density_target=0.65,
+                 fields_every=0, n_x_out=5, n_angle_out=9)
+    U = _default_speed(st)
+    m = run_settings(st, uniform_inlet(U))
+    qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
+    assert qi == pytest.approx(st.flow.rho_in * U * float(geo.area(geo.z_in)), rel=1e-9)   # the prescribed feed
+    assert abs(qo - qi) / qi < 0.01
+    assert abs(m["mass_storage_rate_last_period"]) < 0.01 * qi
+    assert m["mass_clipped_rate_last_period"] == 0.0 and m["density_clipped_high"] == 0
+    # the ribbon leaves at the roll speed: its density is the mass-balance value ρ_in Q / (g w_R ω_R R)
+    assert np.isclose(m["ribbon_density_estimate"], 0.65, rtol=1e-9)
+    assert m["ribbon_density_mean"] == pytest.approx(0.65, rel=0.05)
