@@ -15,7 +15,7 @@ import numpy as np
 __all__ = ["run_cases", "case_mass_balance_steady", "case_uniform_inlet_width_symmetry",
            "case_mesh_convergence_peak_pressure", "case_die_compaction_density_curve",
            "case_johanson_peak_pressure_ratio", "case_inlet_period_in_nip",
-           "case_mass_balance_periodic"]
+           "case_mass_balance_periodic", "case_mass_balance_tiny_nip"]
 
 _CACHE: dict = {}
 
@@ -253,6 +253,39 @@ def case_mass_balance_periodic(quick: bool = False) -> dict:
     return c
 
 
+def case_mass_balance_tiny_nip(quick: bool = False) -> dict:
+    """The tiny scene's nip (rolls d = 6 cm, w = 3 cm, gap 4.5 mm, 40 rpm; T_S = 0.3125 s; Q1, μ = 0.4 on rolls, seals
+    and walls) cut at 45° roll angle, uniform feed at the mass-balance ribbon density 0.65: in steady state the
+    outlet mass rate over the last period equals the inflow within 1 %, with storage and clipped mass below 1 %.
+    The full tiny domain (inlet at 75°) jams at the density ceiling instead (docs/fem-flow.md, "Mass"); this case
+    shows that the scheme conserves mass on this geometry where the nip can pass the feed."""
+    from fem.flow import FlowSettings
+    from fem.stage import FEMSettings, _default_speed, run_settings, uniform_inlet
+    from meshes.nip_mesh import NipGeometry, NipMeshParams
+    R, z_gap = 0.03, 0.074
+    geo = NipGeometry(d_roll=2 * R, w_roll=0.03, gap=0.0045, w_chamber=0.05,
+                      z_in=z_gap - R * math.sin(math.radians(45.0)), z_gap=z_gap)
+    T = 0.3125
+    omega = 40.0 * 2 * math.pi / 60
+    flow = FlowSettings(omega_roll=omega, degree_u=1, dt=T / 24, rate0_rel=3e-2)
+    st = FEMSettings(geometry=geo, mesh=NipMeshParams(n_z=8, n_y=3, n_x=8 if quick else 16), flow=flow, period=T,
+                     t_end=(3 if quick else 6) * T, ribbon_density_target=0.65, fields_every=0, n_x_out=5,
+                     n_angle_out=9)
+    U = _default_speed(st)
+    m = run_settings(st, uniform_inlet(U))
+    qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
+    c = _case("mass_balance_tiny_nip", "outlet_mass_rate_last_period", "m^3/s (relative density x volume rate)",
+              qi, qo, 0.01,
+              {"roll_angle_inlet_deg": 45.0, "inlet_speed_m_s": U, "t_end_s": st.t_end,
+               "storage_rate_over_inflow": m["mass_storage_rate_last_period"] / qi,
+               "clipped_rate_over_inflow": m["mass_clipped_rate_last_period"] / qi,
+               "ribbon_density_estimate": m["ribbon_density_estimate"],
+               "ribbon_density_mean": m["ribbon_density_mean"], "quick": quick})
+    c["passed"] = bool(c["passed"] and abs(m["mass_storage_rate_last_period"]) <= 0.01 * qi
+                       and abs(m["mass_clipped_rate_last_period"]) <= 0.01 * qi)
+    return c
+
+
 def _peak_last_period(st, s) -> float:
     """Peak over the roll angle of the mean of both rolls' pressure on the centre line, mean over the last period."""
     n = max(1, int(round(st.period / st.flow.dt)))
@@ -422,4 +455,5 @@ def run_cases(quick: bool = False) -> list[dict]:
     cases.append(case_mesh_convergence_peak_pressure(quick))
     cases += case_inlet_period_in_nip(quick)
     cases.append(case_mass_balance_periodic(quick))
+    cases.append(case_mass_balance_tiny_nip(quick))
     return cases
