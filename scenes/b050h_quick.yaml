@@ -57,6 +57,9 @@ device:
   rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.012, gap_fem: 0.0032, omega_rpm: 6.0}
   # gap_fem 3.2 mm (FEM engineer): the FEM nip needs rho_gap = rho_in Q_CG / (gap w_R omega_R R); with this DEM feed
   # ~0.96 at 2 mm (overfed, still filling after 6 periods), 0.96 x 2/3.2 = 0.60 at 3.2 mm (docs/fem-flow.md)
+  # Caveat (open): this holds for the scene's 4 mm FEM mesh. The FEM's inlet flux of the same CG field depends on the
+  # mesh (6.87e-6 m^3/s at 4 mm, 1.94e-5 at 2.86 mm, 1.50e-5 at 2 mm; docs/accuracy-cost.md), so finer meshes are
+  # refused by the overfeed check at 3.2 mm.
   hopper: {z_start: 0.0, length: 0.03, width: 0.035, height: 0.045}
   planes: {z0: 0.0285, z1: 0.0585, z2: 0.0741, z3: 0.09545, z4: 0.11681}   # z2: rolls meet the chamber walls
 particles: {density: 1560.0, radius: 0.0015, polydispersity: 0.10, youngs_modulus: 1.0e6, poisson: 0.30}
