@@ -171,7 +171,7 @@ class Simulation:
         self.wdata = self.walls if self.walls is not None else np.zeros(1)
         self.nw = len(self.walls.kind) if self.walls is not None else 0
         self.wall_materials = [int(k) for k in self.walls.material] if self.walls is not None else []
-        self.kernels = make_stepper(self.model, self.periodic, self.wall_module, parallel=int(setup.threads) > 1)
+        self.kernels = make_stepper(self.model, self.periodic, self.wall_module)
         self.rebuild_fn, self.forces_fn, self.advance_fn = (self.kernels.rebuild, self.kernels.forces,
                                                             self.kernels.advance)
         self.g = np.asarray(setup.gravity, float)

@@ -12,7 +12,6 @@ Velocity Verlet (translation and rotation of spheres, as LIGGGHTS ``fix nve/sphe
 Rebuild criterion (skin s): max |x − x_build| > s/2, or max |x − x_build| + V_wall (t − t_build) > s, with V_wall an
 upper bound of the walls' surface speed.
 
-One thread: the kernels are compiled without the parallel runtime (no hand-over to a worker thread per launch).
 Parallel force loop: half list split into per-thread chunks of equal entry counts; each chunk accumulates into its
 own force/torque buffer, summed in a second pass (race-free, and deterministic for a given thread count).
 Particle–wall contacts are computed per particle in the second pass (each particle owned by one thread).
@@ -59,22 +58,18 @@ _WALLS = ("from {mod} import wall_contacts as w_contacts, wall_distance as w_dis
           "wall_is_active as w_active, wall_material as w_material\n")
 
 
-def make_stepper(model, periodic: bool, walls: str | None, parallel: bool = True):
+def make_stepper(model, periodic: bool, walls: str | None):
     """Generated module of one scene variant with ``rebuild``, ``forces``, ``advance`` (and helpers).
 
     ``model``: :class:`dem.contact.ContactModel`; ``periodic``: minimum image along z; ``walls``: the scene has
     walls: the module providing the wall kernels (``"dem.walls"``, or ``"dem.plane_standin"``), or None (no-op
-    stand-ins: the wall pass then costs one comparison per particle). ``parallel=False`` compiles every kernel
-    without Numba's parallel runtime (``prange`` runs as ``range``): for one thread, where each parallel launch
-    would only add a hand-over to a worker thread (25 µs with the workqueue layer, measured; ~6 launches per step).
+    stand-ins: the wall pass then costs one comparison per particle).
     """
     header = ("import numpy as np\n" + pair_header(model) + pair_body()
               + f"\nPERIODIC = {bool(periodic)}\nMAX_WALL_CONTACTS = {MAX_WALL_CONTACTS}\n"
               + (_WALLS.format(mod=walls) if walls else _NO_WALLS))
     here = Path(__file__).parent
     body = (here / "_step_template.py").read_text() + "\n" + (here / "neighbour.py").read_text().replace("from __future__ import annotations\n", "")
-    if not parallel:
-        body = body.replace("@njit(parallel=True, cache=True)", "@njit(cache=True)")
     deps = [here / "neighbour.py", *sorted((here / "contact").glob("*.py"))]
     if walls:
         import importlib  # noqa: PLC0415
