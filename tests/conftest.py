@@ -1,8 +1,9 @@
 """Shared test fixtures: paths of the repository and its scenes."""
 import os
 
-# Numba's TBB layer hangs at interpreter exit here (pipeline/numba_threads.py); set before anything imports numba.
-os.environ.setdefault("NUMBA_THREADING_LAYER", "workqueue")
+# Numba's TBB layer hangs at interpreter exit here (pipeline/numba_threads.py): OpenMP, else workqueue, as the stage
+# packages choose; set before anything imports numba.
+os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
 from pathlib import Path
 
 import pytest

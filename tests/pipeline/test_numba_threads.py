@@ -20,9 +20,17 @@ print(numba.threading_layer())
 """
 
 
-def test_parallel_kernel_runs_on_workqueue_and_the_process_exits():
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
+def test_parallel_kernel_runs_on_omp_or_workqueue_never_tbb_and_the_process_exits():
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_THREADING_LAYER")}
     r = subprocess.run([sys.executable, "-c", CODE], env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() in ("omp", "workqueue")
+
+
+def test_workqueue_fallback_when_omp_cannot_be_loaded():
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_THREADING_LAYER")}
+    code = "import numba.np.ufunc as u, sys\nsys.modules['numba.np.ufunc.omppool'] = None\n" + CODE
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "workqueue"
 
