@@ -1,12 +1,14 @@
 # The B050H press at a fidelity meant to run the DEM stage in under ten minutes on two cores: the default scene
 # (`make demo`). Tuned by the B050H-scene engineer (dem/scenes); each cheaper choice is named in `description`.
-# Measured (Numba engine, 1 thread, on the shared 2-core machine at load 2-9, 2026-12-12, seed 12345):
-#   191 250 steps to t = 7.65 s, 4283 -> 5484 particles; 457 s of CPU (438 user + 19 sys), 1360 s wall under
-#   that load. Steady state (eq. 3.9, Σ < 0.10 at z0..z4 over one screw period) 3.8 s after the transient began
-#   (t = 4.0 s); data gathered 5.15-7.65 s. Mean throughput in the gathering window 6.55, 6.38, 6.33, 6.41,
-#   6.30e-6 m^3/s at z0..z4: continuity z0-z3 within 2.1 %; mean inlet v_z (CG slab of z1) 7.7 mm/s.
-#   inserted 8728 = present 5484 + removed 3244 (lost through a wall 0). Largest overlaps 0.24 r (pair),
-#   0.13 r (wall).
+# Measured (Numba engine, seed 12345), make demo on a fresh clone, idle 2-core machine, 2 threads, code 90c3e05
+#   (2026-12-12, third session): 163 000 steps to t = 6.52 s, 4283 -> 5429 particles, 339 s wall (563 s CPU).
+#   Steady state (eq. 3.9, Σ < 0.10 at z0..z4 over one screw period) 3.82 s after the transient began (t = 4.02 s);
+#   data gathered 4.02-6.52 s (phase origin 3.90 s, the last screw alignment). Mean throughput in the gathering
+#   window 6.46, 6.42, 6.22, 6.39, 6.39e-6 m^3/s at z0..z4: continuity z0-z3 within 2.4 %; mean inlet v_z (CG slab
+#   of z1) 7.7 mm/s. inserted 8185 = present 5429 + removed 2756 (lost through a wall 0). Largest overlaps 0.27 r
+#   (pair), 0.14 r (wall). The same on 1 thread (machine loaded by other jobs, code 86cdcc0): steady 3.80 s after
+#   the transient, 6.42, 6.40, 6.41, 6.47, 6.39e-6 m^3/s (continuity 0.8 %), v_z 7.8 mm/s; 608 s wall, 365 s CPU.
+#   Earlier (second session, gathering from the next screw alignment at 5.15 s): 191 250 steps, 6.55 ... 6.30e-6.
 # Gap against screw: with the 6 mm gap of the first version (4 r_P) the screw delivered ~6.0e-6 m^3/s at z0
 #   while the gap passed ~3.9e-6 m^3/s at z4 (~ solid fraction x roll speed x gap x roll width), so the chamber
 #   kept filling and no steady state came within 3 s (gap-limited); at 24 rpm it was screw-limited (3.15, 3.20,
