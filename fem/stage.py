@@ -213,6 +213,7 @@ def _metrics(st, flow, res, feed) -> dict:
         "t_end_s": float(flow.t), "dt_s": float(st.flow.dt), "period_s": float(st.period),
         "inlet_volume_rate_m3_s": feed["inlet_volume_rate"],
         "ribbon_density_estimate": feed["ribbon_density_estimate"],
+        "inlet_nodal_flux_ratio": feed["inlet_nodal_flux_ratio"],
         "mass_in_last_period": float(np.mean(res["mass_in"][last])),
         "mass_out_last_period": float(np.mean(res["mass_out"][last])),
         "peak_pressure_Pa": float(np.mean(res["peak_pressure"][last])),

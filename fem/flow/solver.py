@@ -8,7 +8,8 @@ Momentum (quasi-static, inertia neglected), weak form for all v with v = 0 on th
 with σ from stress.py (DPC cap, associated flow, regularised by ε̇_0 and c_v), n the exact analytic normal of each
 wall (roll cylinders, seal and chamber planes), v_w = ω × (x − x_axis) on the rolls and 0 on seals and walls.
 Inlet: u = u_in(x, y, t) (all three components, the normal component of a wall removed on the inlet edge nodes and
-the field rescaled so that its flux ∫ u·n dA is the one prescribed);
+the field rescaled so that its discrete flux is the inlet callable's own ∫ u_z dA over the inlet section, from a
+mesh-independent quadrature, ``inlet_quadrature``);
 outlet (minimum gap): u_z = ω_R R, u_y = 0, u_x traction free ("ribbon_speed", default) or traction free.
 
 Mass (backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
@@ -30,7 +31,7 @@ from .dpc_params import DPCTable, dpc_nodal
 from .settings import FlowSettings
 from .stress import stress_ufl
 
-__all__ = ["NipFlow", "FlowSolverError", "InletOverfeedError", "StepReport"]
+__all__ = ["NipFlow", "inlet_quadrature", "FlowSolverError", "InletOverfeedError", "StepReport"]
 
 log = logging.getLogger("rollcomp.fem.flow")
 
@@ -61,6 +62,59 @@ class StepReport:
 _SNES_REASONS = {-1: "function domain error", -2: "function count exceeded", -3: "linear solve failed",
                  -4: "residual norm is NaN/inf", -5: "maximum iterations reached", -6: "line search failed",
                  -7: "inner solve failed", -8: "diverged (dtol)", -9: "Jacobian domain error", -10: "trust region"}
+
+
+def inlet_quadrature(facet_xyz, width: float, height: float, cells_across: int = 48):
+    """Points (m, 3) and weights (m,) [m²] of a tensor 2 × 2 Gauss rule on sub-cells of the inlet facets.
+
+    ``facet_xyz`` (n_f, k, 3): the facets' geometry nodes in dolfinx order (k = 4: quadrilateral, bilinear map
+    x(s, t) = (1−s)(1−t) x_0 + s(1−t) x_1 + (1−s)t x_2 + s t x_3; k = 3: triangle through the Duffy map
+    (ξ, η) = (s, t(1−s))).  Each facet is cut into ⌈e_s / δ⌉ × ⌈e_t / δ⌉ sub-cells, e_s, e_t its edge lengths
+    along s and t and δ = min(width, height) / cells_across, so that the rule resolves a field given on a grid of spacing ≳ δ
+    (the CG grid, Δ/2 = 1.1–1.9 mm against δ = 0.8 mm on the quick scene) whatever the FEM mesh.
+    ∫ u dA ≈ Σ_q w_q u(x_q); exact for a bilinear u on quadrilaterals and a linear u on triangles."""
+    X = np.asarray(facet_xyz, float)
+    if X.size == 0:
+        return np.zeros((0, 3)), np.zeros(0)
+    k = X.shape[1]
+    if k not in (3, 4):
+        raise FlowSolverError(f"inlet facets with {k} geometry nodes: only affine quadrilaterals (4) and "
+                              "triangles (3) are supported")
+    delta = min(width, height) / cells_across
+    # sub-cells along s (edge x_0 → x_1) and t (x_0 → x_2; the longer of the opposite pair on quadrilaterals)
+    e_s = np.linalg.norm(X[:, 1] - X[:, 0], axis=1)
+    e_t = np.linalg.norm(X[:, 2] - X[:, 0], axis=1)
+    if k == 4:
+        e_s = np.maximum(e_s, np.linalg.norm(X[:, 3] - X[:, 2], axis=1))
+        e_t = np.maximum(e_t, np.linalg.norm(X[:, 3] - X[:, 1], axis=1))
+    else:   # the Duffy map stretches along s and t alike: use the longest edge for both
+        e_s = e_t = np.maximum(np.maximum(e_s, e_t), np.linalg.norm(X[:, 2] - X[:, 1], axis=1))
+    m_s = np.maximum(1, np.ceil(e_s / delta).astype(int))
+    m_t = np.maximum(1, np.ceil(e_t / delta).astype(int))
+    pts, wts = [], []
+    g = 0.5 / np.sqrt(3.0)
+    for ms, mt in np.unique(np.column_stack([m_s, m_t]), axis=0):
+        sel = np.flatnonzero((m_s == ms) & (m_t == mt))
+        cs, ct = (np.arange(ms) + 0.5) / ms, (np.arange(mt) + 0.5) / mt
+        s, t = (a.ravel() for a in np.meshgrid(np.concatenate([cs - g / ms, cs + g / ms]),
+                                               np.concatenate([ct - g / mt, ct + g / mt]), indexing="ij"))
+        w_ref = np.full(s.size, 1.0 / s.size)
+        Xs = X[sel]
+        if k == 4:
+            N = np.column_stack([(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t])
+            dNs = np.column_stack([-(1 - t), 1 - t, -t, t])
+            dNt = np.column_stack([-(1 - s), -s, 1 - s, s])
+        else:
+            xi, eta = s, t * (1 - s)
+            N = np.column_stack([1 - xi - eta, xi, eta])
+            w_ref = w_ref * (1 - s)
+            dNs = np.tile([-1.0, 1.0, 0.0], (s.size, 1))
+            dNt = np.tile([-1.0, 0.0, 1.0], (s.size, 1))
+        x = np.einsum("qa,fad->fqd", N, Xs)
+        J = np.linalg.norm(np.cross(np.einsum("qa,fad->fqd", dNs, Xs), np.einsum("qa,fad->fqd", dNt, Xs)), axis=2)
+        pts.append(x.reshape(-1, 3))
+        wts.append((J * w_ref[None, :]).ravel())
+    return np.concatenate(pts), np.concatenate(wts)
 
 
 class NipFlow:
@@ -178,6 +232,13 @@ class NipFlow:
         self._inlet_own = own
         self._inlet_wz = _wf.array_r.reshape(-1, 3)[self.inlet_dofs[own], 2].copy()
         _wf.destroy()
+        # quadrature of the owned inlet facets, independent of the FEM basis: the prescribed flux is the inlet
+        # callable's own integral ∫ u_z dA over the FEM inlet section (see _set_inlet and inlet_quadrature)
+        n_own_f = mesh.topology.index_map(fdim).size_local
+        own_f = inlet_facets[inlet_facets < n_own_f]
+        nodes = dolfinx.mesh.entities_to_geometry(mesh, fdim, own_f, False)
+        self._inlet_qx, self._inlet_qw = inlet_quadrature(mesh.geometry.x[nodes], geo.w_roll,
+                                                          2.0 * float(geo.half_height(geo.z_in)))
         self.bc_u = dolfinx.fem.dirichletbc(self.u_in, self.inlet_dofs)
         bcs_u = [self.bc_u]
         if s.outlet == "ribbon_speed":
@@ -296,12 +357,23 @@ class NipFlow:
         # the removed normal component would also remove a mesh-dependent part of the prescribed feed (measured:
         # 8, 4, 2, 1 % of a uniform inflow on the quick domain with Q1 and n_y = 2, 4, 8, 16, whose edge nodes lie
         # on the roll at 23.6°), so the whole inlet field is rescaled to the flux it had before the projection
-        q0 = self.comm.allreduce(float(np.dot(self._inlet_wz, vals[self._inlet_own, 2])))
+        #
+        # The prescribed flux is the callable's own integral over the inlet section, Q = ∫ u_z dA, by a fine
+        # quadrature independent of the mesh (inlet_quadrature), not the nodal field's discrete flux Σ_i w_i u_z,i:
+        # with the coarse inlet rows of the nip mesh (n_y = 2..4 elements over the 6 cm inlet height of the quick
+        # scene) the nodal sampling of a CG field with zero patches and steep edges missed it by −41 % / +24 % /
+        # +16 % at h = 4 / 2.86 / 2 mm, so the same CG field fed the FEM three different throughputs
+        # (docs/fem-flow.md, "Inlet flux").  The nodal field keeps its shape and is scaled to Q.
+        q_nodal = self.comm.allreduce(float(np.dot(self._inlet_wz, vals[self._inlet_own, 2])))
+        q_cb = self.comm.allreduce(float(np.dot(
+            self._inlet_qw, np.asarray(self.inlet(self._inlet_qx, t), float).reshape(-1, 3)[:, 2])))
+        q0 = q_cb if q_cb > 0 else q_nodal
         for i, n in self.inlet_wall_normals:
             vals[i] -= np.sum(vals[i] * n, axis=1)[:, None] * n
         q1 = self.comm.allreduce(float(np.dot(self._inlet_wz, vals[self._inlet_own, 2])))
         if q0 > 0 and q1 > 0:
             vals *= q0 / q1
+        self.inlet_flux_nodal, self.inlet_flux_prescribed = q_nodal, q0
         self.u_in.x.array.reshape(-1, 3)[self.inlet_dofs] = vals
         self.u_in.x.scatter_forward()
 
@@ -319,7 +391,12 @@ class NipFlow:
 
     def check_feed(self, times) -> dict:
         """Raise InletOverfeedError if the mean inlet mass flow exceeds ρ_ceiling A_gap ω_R R."""
-        q = float(np.mean([self.inlet_rate(t) for t in times]))
+        q_t, nod_t = [], []
+        for t in times:
+            q_t.append(self.inlet_rate(t))
+            nod_t.append(self.inlet_flux_nodal)
+        q = float(np.mean(q_t))
+        nodal = float(np.mean(nod_t))
         qmax = self.s.rho_ceiling * self.geo.gap * self.geo.w_roll * self.v_roll
         rho_gap = self.s.rho_in * q / (self.geo.gap * self.geo.w_roll * self.v_roll)
         if q * self.s.rho_in >= qmax:
@@ -329,7 +406,9 @@ class NipFlow:
                 f"above the allowed ceiling {self.s.rho_ceiling}: lower the inlet velocity or raise the roll speed")
         if q <= 0:
             raise InletOverfeedError(f"inlet volume rate {q:.4g} m^3/s must be positive (flow along +z)")
-        return {"inlet_volume_rate": q, "ribbon_density_estimate": rho_gap}
+        # the nodal sampling's own flux over the prescribed one (1 = the mesh resolves the inlet field)
+        return {"inlet_volume_rate": q, "ribbon_density_estimate": rho_gap,
+                "inlet_nodal_flux_ratio": nodal / q if q else float("nan")}
 
     def diagnostics(self) -> dict:
         q_in = -self._assemble(self._form_flux["inlet"])
