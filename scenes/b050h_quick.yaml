@@ -40,28 +40,27 @@ description: >
   metrics.json); (5) a geometric pre-fill and 0.2 s of settling instead of pouring at 7500 1/s; (6) a
   steady-state window of one screw period and threshold 0.10 (the one-period means of this small system scatter
   by ~5 %), at most 5 s of transient (steady state came after 3.8 s), and 2 screw periods of data instead of 5;
-  (7) a CG square of 4.5 cm so that eq. 3.10 holds with Δ = 2.5 r_P = 3.75 mm; (8) a coarse FEM mesh; (9) a FEM gap (gap_fem) of 3.2 mm instead of the thesis' 2 mm, see below. The screw
+  (7) a CG square of 4.5 cm so that eq. 3.10 holds with Δ = 2.5 r_P = 3.75 mm; (8) a coarse FEM mesh; (9) a FEM gap (gap_fem) of 6 mm instead of the thesis' 2 mm, see below. The screw
   and roll speeds are the thesis' (48 and 6 rpm). What it cannot reproduce: with the gap passing what the screw
   delivers, the chamber is fed, not flooded - the top of the chamber above the screw mouth stays partly empty
   (fig. 3.3), where the thesis' chamber is densely packed; the enclosed barrel between the hopper and z1 is
   2.85 cm long instead of ~11 cm, so the barrel plateau of fig. 3.9 is short; 2 periods of data make the phase
-  averages (figs. 3.8, 3.10) noisier than the thesis' 5; at the thesis' 2 mm gap the FEM nip could pass
-  this DEM feed (the CG volume flow at the inlet density 0.30) only at a ribbon density of ~0.96 (the FEM's
-  ribbon_density_estimate), i.e. an overfed nip that was still filling after 6 periods; the FEM gap is therefore
-  3.2 mm, where the same feed leaves at ~0.60 (fem.ribbon_density_target, a usual MCC ribbon density), so the
-  FEM figures 3.13-3.15 are for a wider gap than the thesis'.
+  averages (figs. 3.8, 3.10) noisier than the thesis' 5; at the thesis' 2 mm gap the FEM nip could not pass
+  this DEM feed (the CG volume flow at the inlet density 0.30) below full density (a ribbon density of ~1.8 by the
+  FEM's ribbon_density_estimate); the FEM gap is therefore 6 mm, where the same feed leaves at ~0.61
+  (fem.ribbon_density_target 0.60, a usual MCC ribbon density), so the FEM figures 3.13-3.15 are for a three times
+  wider gap than the thesis'.
 seed: 12345
 device:
   kind: b050h
   screw: {length: 0.0585, pitch: 0.0195, flight_thickness: 0.005, blade_radius: 0.0175, shaft_radius: 0.0095,
           casing_radius: 0.0215, omega_rpm: 48.0, rotation: clockwise}
   chamber: {width: 0.06, taper_length: 0.015}
-  rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.012, gap_fem: 0.0032, omega_rpm: 6.0}
-  # gap_fem 3.2 mm (FEM engineer): the FEM nip needs rho_gap = rho_in Q_CG / (gap w_R omega_R R); with this DEM feed
-  # ~0.96 at 2 mm (overfed, still filling after 6 periods), 0.96 x 2/3.2 = 0.60 at 3.2 mm (docs/fem-flow.md)
-  # Caveat (open): this holds for the scene's 4 mm FEM mesh. The FEM's inlet flux of the same CG field depends on the
-  # mesh (6.87e-6 m^3/s at 4 mm, 1.94e-5 at 2.86 mm, 1.50e-5 at 2 mm; docs/accuracy-cost.md), so finer meshes are
-  # refused by the overfeed check at 3.2 mm.
+  rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.012, gap_fem: 0.006, omega_rpm: 6.0}
+  # gap_fem 6 mm: the FEM nip needs rho_gap = rho_in Q_CG / (gap w_R omega_R R). With the mesh-independent inlet flux
+  # of 33ac0ee (1.451e-5 m^3/s from the make-demo CG field of 2026-12-12 on every FEM mesh, 4 mm to 1 mm) that is
+  # 1.14 at 3.2 mm (refused by the overfeed check) and 0.61 at 6 mm (measured: fem ribbon_density_estimate 0.608).
+  # The earlier 3.2 mm came from the 4 mm mesh's nodal flux, which was 40 % low (docs/fem-flow.md).
   hopper: {z_start: 0.0, length: 0.03, width: 0.035, height: 0.045}
   planes: {z0: 0.0285, z1: 0.0585, z2: 0.0741, z3: 0.09545, z4: 0.11681}   # z2: rolls meet the chamber walls
 particles: {density: 1560.0, radius: 0.0015, polydispersity: 0.10, youngs_modulus: 1.0e6, poisson: 0.30}

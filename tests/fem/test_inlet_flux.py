@@ -19,7 +19,7 @@ from fem.flow import FlowSettings, NipFlow, table_from_material  # noqa: E402
 from fem.flow.solver import inlet_quadrature  # noqa: E402
 from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh  # noqa: E402
 
-# quick-scene geometry (scenes/b050h_quick.yaml: gap_fem 3.2 mm; inlet in the 6 cm chamber, h_in = 3 cm)
+# quick-scene geometry (scenes/b050h_quick.yaml, at its former gap_fem 3.2 mm; inlet in the 6 cm chamber, h_in = 3 cm)
 GEO = NipGeometry(d_roll=0.1, w_roll=0.038, gap=0.0032, w_chamber=0.06, z_in=0.0585, z_gap=0.11681)
 U0, A, B = 0.012, 0.03, 0.045          # m/s, m, m: u_z = U0 (1 − (x/A)²)(1 − (y/B)²)
 HX, HY = 0.5 * GEO.w_roll, 0.5 * GEO.w_chamber
