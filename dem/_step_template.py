@@ -27,18 +27,21 @@ def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_id
     wall). Skipped pairs cannot touch before the next rebuild (the rebuild criterion bounds every approach by the
     skin), so the contacts are the same as with every pair evaluated."""
     n = x.shape[0]
-    near = np.zeros((n, max(nw, 1)), np.bool_)
     start = np.zeros(n + 1, np.int64)
     if n == 0 or nw == 0:
         return start, np.zeros(0, np.int64), np.full(0, -1, np.int64), np.zeros((0, H))
+    near = np.zeros((n, nw), np.bool_)
     reach = r.max() + skin
     cs = 2.0 * (2.0 * reach - skin)
     lo = np.empty(3)
+    ext = np.empty(3)
+    for d in range(3):
+        lo[d] = x[:, d].min()
+        ext[d] = x[:, d].max() - lo[d]
     nc = np.empty(3, np.int64)
     while True:
         for d in range(3):
-            lo[d] = x[:, d].min()
-            nc[d] = int((x[:, d].max() - lo[d]) / cs) + 1
+            nc[d] = int(ext[d] / cs) + 1
         if nc[0] * nc[1] * nc[2] <= 4 * n + 8:
             break
         cs *= 2.0

@@ -422,7 +422,6 @@ class Simulation:
         from .progress import Progress  # noqa: PLC0415
         dt = self.setup.dt
         n_total = int(round((t_end - self.t) / dt))
-        self.sync_lists()
         if n_total <= 0:
             return self
         numba.set_num_threads(self.nch)

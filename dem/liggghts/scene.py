@@ -93,6 +93,7 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
     rebuilt when any particle or mesh node has moved half of it)."""
     from dem.scenes.b050h import b050h_geometry
     from dem.scenes.walls import part_triangles
+    from dem.walls.motion import last_alignment
 
     _check(scene)
     deck_dir = Path(deck_dir)
@@ -176,8 +177,7 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
         t_gather = t_min
     k_gather = int(math.ceil(t_gather / out_dt - 1e-9))
     # phase origin: last time <= the gathering start when θ ≡ 0 mod 2π (θ = ω f t_load + ω (t − t_load))
-    th_g = abs(th + g.omega_screw * (k_gather * out_dt - t_load))
-    origin = k_gather * out_dt - (th_g % (2 * math.pi)) / abs(g.omega_screw) if g.omega_screw else k_gather * out_dt
+    origin = last_alignment(k_gather * out_dt, th + g.omega_screw * (k_gather * out_dt - t_load), g.omega_screw)
     t_gath = d.gathering_periods * T_S if gathering_time is None else float(gathering_time)
     k_end = k_gather + max(1, int(math.ceil(t_gath / out_dt - 1e-9)))
 

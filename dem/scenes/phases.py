@@ -211,11 +211,8 @@ class B050HRun:
 
     def _last_alignment(self, t):
         """Last time <= t when the screw angle θ was a multiple of 2π at the current speed (t itself if ω = 0)."""
-        th, om = self._screw_theta(t)
-        if om == 0:
-            return t
-        frac = (th if om > 0 else -th) % (2 * math.pi)
-        return t - frac / abs(om)
+        from dem.walls.motion import last_alignment  # noqa: PLC0415
+        return last_alignment(t, *self._screw_theta(t))
 
     # ---------------------------------------------------------------- run
     def run(self) -> dict:
@@ -319,16 +316,13 @@ class B050HRun:
                                                        d.steady.threshold, t)
                         self._event("transient", t, particles=sim.n)
                 elif phase == "transient":
-                    if detector.add(t, rate):
-                        steady_reached = True
-                        phase, t_steady = "steady", t
-                        self._event("steady", t, sigma=detector.last_sigma.tolist(), gathering_from=t)
-                    elif t - t_transient >= d.steady.max_transient_time - 0.5 * self.dt:
-                        phase, t_steady = "steady", t
-                        self._event("steady_not_reached", t, sigma=None if detector.last_sigma is None else
-                                    detector.last_sigma.tolist(), gathering_from=t)
-                    if phase == "steady":   # gather from now on; the phase origin is the last screw alignment
-                        phase, t_gather = "gathering", t
+                    steady_reached = detector.add(t, rate)
+                    if steady_reached or t - t_transient >= d.steady.max_transient_time - 0.5 * self.dt:
+                        t_steady = t_gather = t   # gather from now on; the phase origin is the last screw alignment
+                        self._event("steady" if steady_reached else "steady_not_reached", t,
+                                    sigma=None if detector.last_sigma is None else detector.last_sigma.tolist(),
+                                    gathering_from=t)
+                        phase = "gathering"
                         t_end = t_gather + d.gathering_periods * self.T_S
                         phase_origin = self._last_alignment(t)
                         self._event("gathering", t, until=t_end, phase_origin=phase_origin)

@@ -19,7 +19,7 @@ from numba import njit
 
 from .layout import MAXSEG, WallInputError
 
-__all__ = ["theta_omega", "displacement", "set_omega", "set_velocity", "set_active", "rotate"]
+__all__ = ["theta_omega", "displacement", "set_omega", "set_velocity", "set_active", "rotate", "last_alignment"]
 
 
 @njit(cache=True, inline="always")
@@ -52,6 +52,14 @@ def rotate(kx, ky, kz, c, s, x, y, z):
     cz = kx * y - ky * x
     oc = (1.0 - c) * kd
     return x * c + cx * s + kx * oc, y * c + cy * s + ky * oc, z * c + cz * s + kz * oc
+
+
+def last_alignment(t: float, theta: float, omega: float) -> float:
+    """Last time <= t (s) when a wall turning at the constant ``omega`` (rad/s) had an angle that is a multiple of
+    2π, given its angle ``theta`` (rad) at t; t itself when omega = 0."""
+    if omega == 0:
+        return t
+    return t - ((theta if omega > 0 else -theta) % (2 * math.pi)) / abs(omega)
 
 
 def _check_wall(walls, w):
