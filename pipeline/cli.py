@@ -238,13 +238,24 @@ def _json_default(o):
 
 def cmd_study(args) -> int:
     from .study import STAGES as STUDY_STAGES
-    from .study import run_base_stage, run_study, splice_docs, write_markdown
+    from .study import merge_ladders, run_base_stage, run_study, splice_docs, write_markdown
 
     scene = _load(args.scene)
+    if args.merge_into and not args.from_csv:
+        raise UsageError("--merge-into needs --from-csv (the study CSV whose ladders are merged in)")
     if args.from_csv:  # tables and plots from a finished study's CSV (the data committed with the docs): no runs
         csv_path = Path(args.from_csv)
         if not csv_path.is_file():
             raise UsageError(f"--from-csv: {csv_path} is not a file (a study's accuracy_cost.csv)")
+        if args.merge_into:  # one ladder continued elsewhere: its rows into the finished (committed) table
+            knobs = tuple(x for x in (args.ladders or "").split(",") if x)
+            if not knobs or not Path(args.merge_into).is_file():
+                raise UsageError(f"--merge-into {args.merge_into}: needs an existing study CSV and --ladders "
+                                 f"(parts of the knob names to merge), got --ladders {args.ladders!r}")
+            try:
+                csv_path = merge_ladders(Path(args.merge_into), csv_path, knobs)
+            except ValueError as exc:
+                raise UsageError(f"--merge-into: {exc}") from exc
         if args.docs:
             print(write_markdown(csv_path, Path(args.docs), scene))
         if args.splice:
@@ -374,6 +385,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "finished rungs in the study folder")
     st.add_argument("--from-csv", default=None, help="run nothing: tables and plots from this finished "
                     "accuracy_cost.csv (e.g. docs/img/accuracy_cost_quick.csv)")
+    st.add_argument("--merge-into", default=None, help="with --from-csv and --ladders: replace those ladders' rows "
+                    "of this finished study CSV by the --from-csv ones (others kept as they are), re-mark the noise, "
+                    "then --docs/--splice from it")
     st.add_argument("--results", default=argparse.SUPPRESS, help="root folder of the outputs")
     st.set_defaults(func=cmd_study)
 

@@ -239,3 +239,45 @@ def test_scene_diff_names_the_keys_a_rung_ran_with(tmp_path):
     assert scene_diff(ran, "name: b\ndevice: {rolls: {gap_fem: 0.0032, omega_rpm: 6.0}}\n") == \
         "device.rolls.gap_fem=0.002"
     assert scene_diff(tmp_path / "missing.yaml", "name: b\n") == ""
+
+
+def test_merge_ladders_replaces_one_ladder_in_place_and_keeps_every_other_row(tmp_path):
+    from pipeline.study import FIELDS, merge_ladders
+
+    def row(stage, knob, rung, output, error, status, **kw):
+        return dict(stage=stage, knob=knob, rung=rung, preset="", wall_time_s=1, cpu_time_s=1, load_avg=1,
+                    output=output, value=1.0, error=error, noise_floor=kw.get("floor", ""), status=status,
+                    scene_diff=kw.get("diff", ""))
+
+    def write(path, rows):
+        with open(path, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=FIELDS)
+            w.writeheader()
+            w.writerows(rows)
+
+    dst_rows = [row("dem", "noise floor", "split", "throughput", 0.01, "noise floor", floor=0.01),
+                row("dem", "realisation (seed)", "seed=2", "throughput", 0.02, "noise floor", floor=0.02),
+                row("dem", "wall representation", "analytic", "throughput", 0.0, "reference", floor=0.02),
+                row("cg", "grid nodes", "29x19", "inlet_vz", 0.3, "ok", diff="device.rolls.gap_fem=0.002"),
+                row("fem", "mesh size", "h=4.0mm", "peak_pressure", 0.23, "ok")]
+    src_rows = [row("dem", "noise floor", "split", "throughput", 0.5, "noise floor", floor=0.5),   # not merged
+                row("dem", "wall representation", "analytic", "throughput", 0.0, "reference"),
+                row("dem", "wall representation", "mesh", "throughput", 0.015, "ok"),             # 0.01 < e < 0.02
+                row("dem", "time step dt", "dt=1", "throughput", 0.9, "ok")]                       # not merged
+    dst, src = tmp_path / "dst.csv", tmp_path / "src.csv"
+    write(dst, dst_rows)
+    write(src, src_rows)
+    before = dst.read_text().splitlines()
+    out = merge_ladders(dst, src, ("wall",), out_csv=tmp_path / "out.csv")
+    after = out.read_text().splitlines()
+    rows = list(csv.DictReader(open(out)))
+    assert [(r["knob"], r["rung"]) for r in rows] == [("noise floor", "split"), ("realisation (seed)", "seed=2"),
+                                                      ("wall representation", "analytic"),
+                                                      ("wall representation", "mesh"), ("grid nodes", "29x19"),
+                                                      ("mesh size", "h=4.0mm")]
+    keep = [ln for ln in before if "wall representation" not in ln]
+    assert [ln for ln in after if "wall representation" not in ln] == keep      # other rows byte for byte
+    mesh = rows[3]
+    assert float(mesh["noise_floor"]) == 0.02 and mesh["status"] == "below noise"   # dst's seed floor, not src's
+    with pytest.raises(ValueError, match="no rows"):
+        merge_ladders(dst, src, ("no such knob",))
