@@ -97,7 +97,7 @@ def settings_from_scene(scene) -> FEMSettings:
                         mu_seal=fs.seal_friction if eff.seal_friction == "coulomb" else 0.0,
                         rho_in=fs.inlet_density, rate0_rel=r0, rate0_start_rel=1.0, dt=period / fs.steps_per_period,
                         cv_rel=fs.viscosity_rel, v0_rel=fs.friction_smoothing_rel, degree_u=int(fs.velocity_degree),
-                        outlet=fs.outlet)
+                        outlet=fs.outlet, inlet_components=fs.inlet_components)
     return FEMSettings(geometry=geo, mesh=mp, flow=flow, period=period, t_end=fs.n_periods * period,
                        uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset, alpha=fs.alpha,
                        ribbon_density_target=fs.ribbon_density_target,

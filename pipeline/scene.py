@@ -359,6 +359,10 @@ class MeshSettings(_Model):
 
 class FemSettings(_Model):
     mesh: MeshSettings = Field(default_factory=MeshSettings)
+    inlet_components: Literal["axial", "all"] = F(
+        "axial", doc="Inlet velocity components prescribed from the inlet field: `axial` — u_z only, u_x and u_y "
+                     "free (the thesis assigns the axial CG velocity to the inlet nodes, fig. 3.12); `all` — the "
+                     "three components (the screw's swirl then drives powder against one chamber wall).")
     material: Literal["mcc_ph102"] = F("mcc_ph102", doc="DPC parameter table (fem/data, MCC Avicel PH-102).")
     inlet_density: float = F(0.30, unit="-", doc="Relative density at the inlet (tapped MCC 0.47/1.56 g/cm^3).",
                              gt=0, lt=1)

@@ -63,6 +63,7 @@ class FlowSettings:
     max_cuts: int = 4
     linear_solver: str = "mumps"
     outlet: str = "ribbon_speed"     # or "traction_free"
+    inlet_components: str = "all"    # "axial": only u_z prescribed on the inlet (u_x, u_y free)
 
     def __post_init__(self):
         for name, (lo, hi, what) in _RANGES.items():
@@ -79,5 +80,8 @@ class FlowSettings:
         if self.outlet not in ("ribbon_speed", "traction_free"):
             raise FlowSettingsError(f"FlowSettings.outlet = {self.outlet!r}: allowed 'ribbon_speed' (u_z = ω_R R at "
                                     "the minimum gap), 'traction_free'")
+        if self.inlet_components not in ("all", "axial"):
+            raise FlowSettingsError(f"FlowSettings.inlet_components = {self.inlet_components!r}: allowed 'all' "
+                                    "(u = u_in, the three components), 'axial' (u_z = u_in,z; u_x, u_y free)")
         if self.linear_solver not in ("mumps", "gamg"):
             raise FlowSettingsError(f"FlowSettings.linear_solver = {self.linear_solver!r}: allowed 'mumps', 'gamg'")

@@ -7,9 +7,10 @@ Momentum (quasi-static, inertia neglected), weak form for all v with v = 0 on th
 
 with σ from stress.py (DPC cap, associated flow, regularised by ε̇_0 and c_v), n the exact analytic normal of each
 wall (roll cylinders, seal and chamber planes), v_w = ω × (x − x_axis) on the rolls and 0 on seals and walls.
-Inlet: u = u_in(x, y, t) (all three components, the normal component of a wall removed on the inlet edge nodes and
-the field rescaled so that its discrete flux is the inlet callable's own ∫ u_z dA over the inlet section, from a
-mesh-independent quadrature, ``inlet_quadrature``);
+Inlet: u_z = u_in,z(x, y, t) with u_x, u_y free (``inlet_components="axial"``, the scenes' default: thesis fig. 3.12
+assigns the axial CG velocity to the inlet nodes), or u = u_in (``"all"``: the three components, the normal component
+of a wall removed on the inlet edge nodes); either way the field is rescaled so that its discrete flux is the inlet
+callable's own ∫ u_z dA over the inlet section, from a mesh-independent quadrature, ``inlet_quadrature``;
 outlet (minimum gap): u_z = ω_R R, u_y = 0, u_x traction free ("ribbon_speed", default) or traction free.
 
 Mass (backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
@@ -239,7 +240,22 @@ class NipFlow:
         nodes = dolfinx.mesh.entities_to_geometry(mesh, fdim, own_f, False)
         self._inlet_qx, self._inlet_qw = inlet_quadrature(mesh.geometry.x[nodes], geo.w_roll,
                                                           2.0 * float(geo.half_height(geo.z_in)))
-        self.bc_u = dolfinx.fem.dirichletbc(self.u_in, self.inlet_dofs)
+        if s.inlet_components == "axial":
+            # only u_z is prescribed (thesis fig. 3.12: the axial CG velocity is assigned to the inlet nodes);
+            # u_x, u_y are free (zero tangential traction), decided by the powder and the walls
+            self.V_z, _ = V.sub(2).collapse()
+            self.u_in_z = dolfinx.fem.Function(self.V_z)
+            _dz = dolfinx.fem.locate_dofs_topological((V.sub(2), self.V_z), fdim, inlet_facets)
+            # the collapsed dof of each inlet block dof's z component (same nodes, same order as inlet_dofs)
+            inv = np.full(V.dofmap.index_map_bs * (V.dofmap.index_map.size_local + V.dofmap.index_map.num_ghosts),
+                          -1, dtype=np.int64)
+            inv[np.asarray(_dz[0])] = np.asarray(_dz[1])
+            self._inlet_zdofs = inv[3 * np.asarray(self.inlet_dofs, dtype=np.int64) + 2]
+            if np.any(self._inlet_zdofs < 0):
+                raise FlowSolverError("inlet: z dofs of the collapsed space do not match the inlet nodes")
+            self.bc_u = dolfinx.fem.dirichletbc(self.u_in_z, _dz, V.sub(2))
+        else:
+            self.bc_u = dolfinx.fem.dirichletbc(self.u_in, self.inlet_dofs)
         bcs_u = [self.bc_u]
         if s.outlet == "ribbon_speed":
             # the ribbon leaves the minimum gap with the roll surface speed (u_z = ω_R R)
@@ -368,14 +384,22 @@ class NipFlow:
         q_cb = self.comm.allreduce(float(np.dot(
             self._inlet_qw, np.asarray(self.inlet(self._inlet_qx, t), float).reshape(-1, 3)[:, 2])))
         q0 = q_cb if q_cb > 0 else q_nodal
-        for i, n in self.inlet_wall_normals:
-            vals[i] -= np.sum(vals[i] * n, axis=1)[:, None] * n
+        if self.s.inlet_components == "axial":
+            # u_z only: the lateral components are not prescribed, so nothing is removed on the wall nodes (the
+            # wall penalty sets u·n = 0 there through the free u_x, u_y)
+            vals[:, :2] = 0.0
+        else:
+            for i, n in self.inlet_wall_normals:
+                vals[i] -= np.sum(vals[i] * n, axis=1)[:, None] * n
         q1 = self.comm.allreduce(float(np.dot(self._inlet_wz, vals[self._inlet_own, 2])))
         if q0 > 0 and q1 > 0:
             vals *= q0 / q1
         self.inlet_flux_nodal, self.inlet_flux_prescribed = q_nodal, q0
         self.u_in.x.array.reshape(-1, 3)[self.inlet_dofs] = vals
         self.u_in.x.scatter_forward()
+        if self.s.inlet_components == "axial":
+            self.u_in_z.x.array[self._inlet_zdofs] = vals[:, 2]
+            self.u_in_z.x.scatter_forward()
 
     def _assemble(self, form):
         import dolfinx
@@ -469,6 +493,17 @@ class NipFlow:
             if its < 0:
                 raise FlowSolverError(f"initial velocity solve failed at eps0 = {lev:.3g} 1/s: "
                                       f"{_SNES_REASONS.get(its, its)}; try a larger rate0_start_rel or cv_rel")
+        # v0 followed ε̇_0 down to max(v0_rel, rate0_rel); a smaller v0_rel is continued on its own (before, it
+        # stayed at rate0_rel: a friction smoothing below the strain-rate regularisation had no effect)
+        v_now, v_target = float(self.v0.value), s.v0_rel * self.v_roll
+        if v_target < v_now * (1 - 1e-12):
+            n_v = max(1, int(math.ceil(2 * math.log10(v_now / v_target))))
+            for v in np.geomspace(v_now, v_target, n_v + 1)[1:]:
+                self.v0.value = v
+                its, k = self._solve_velocity(s.initial_passes)
+                if its < 0:
+                    raise FlowSolverError(f"initial velocity solve failed at v0 = {v:.3g} m/s: "
+                                          f"{_SNES_REASONS.get(its, its)}; try a larger v0_rel")
         self.started = True
 
     def step(self, dt: float | None = None) -> StepReport:

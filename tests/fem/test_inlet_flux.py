@@ -98,3 +98,32 @@ def test_inlet_flux_is_the_fields_integral_on_every_mesh(patch):
     # and the test is not vacuous: the nodal sampling of these coarse Q1 inlet rows alone (the feed before the fix)
     # misses Q, differently on each mesh (measured: −9/−4/−2 % smooth, −19/−5/−11 % with the patch)
     assert np.max(np.abs(q_nodal / q_ref - 1)) > 0.02, q_nodal / q_ref
+
+
+def _solve_first(inlet, components):
+    mesh, ft = build_nip_mesh(GEO, MESHES[0])
+    fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05, degree_u=1, inlet_components=components),
+                 table_from_material(), inlet)
+    fl.initialise(0.0)
+    return fl
+
+
+def test_axial_inlet_prescribes_only_u_z():
+    """``inlet_components="axial"`` (the default of the scenes, thesis fig. 3.12): the feed is still the field's
+    integral, u_z on the inlet nodes is the prescribed one, and the field's lateral components have no effect on
+    the solution; with ``"all"`` they do (the check is not vacuous)."""
+    fields = _fields(True)
+    inlet, interp = _callable(fields)
+    flat = types.SimpleNamespace(**vars(fields))
+    flat.velocity = fields.velocity.copy()
+    flat.velocity[..., :2] = 0.0
+    inlet_flat, _ = _callable(flat)
+    ax, ax_flat = _solve_first(inlet, "axial"), _solve_first(inlet_flat, "axial")
+    q_ref = _midpoint(interp)
+    assert np.isclose(ax.inlet_rate(0.0), q_ref, rtol=1e-3)
+    uz_in = ax.u.x.array.reshape(-1, 3)[ax.inlet_dofs, 2]
+    assert np.allclose(uz_in, ax.u_in_z.x.array[ax._inlet_zdofs], rtol=0, atol=1e-12)
+    scale = np.max(np.abs(ax.u.x.array))
+    assert np.max(np.abs(ax.u.x.array - ax_flat.u.x.array)) <= 1e-8 * scale
+    full = _solve_first(inlet, "all")
+    assert np.max(np.abs(full.u.x.array - ax.u.x.array)) > 1e-3 * scale
