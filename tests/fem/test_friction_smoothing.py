@@ -1,0 +1,40 @@
+"""The friction smoothing speed v_0 reaches the value asked for, also below the strain-rate regularisation.
+
+The first solve continues ε̇_0 from ε̇_ref down to its target with v_0 following it; v_0 then has to go on to
+``v0_rel`` ω_R R on its own (before, a ``v0_rel`` below ``rate0_rel`` was silently kept at ``rate0_rel``).  The
+smaller v_0 must also change the solution: the Coulomb law is less smoothed, so the powder slips less on the rolls
+(|s|/v_0 grows as the traction approaches μ p_n)."""
+import h5py  # noqa: F401  -- before dolfinx
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+from fem.flow import FlowSettings, NipFlow, table_from_material  # noqa: E402
+from fem.stage import uniform_inlet  # noqa: E402
+from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh  # noqa: E402
+
+R, Z_GAP = 0.03, 0.074
+GEO = NipGeometry(d_roll=2 * R, w_roll=0.03, gap=0.0045, w_chamber=0.05,
+                  z_in=Z_GAP - R * math.sin(math.radians(45.0)), z_gap=Z_GAP)
+OMEGA = 40.0 * 2 * math.pi / 60
+
+
+def _first_solve(v0_rel):
+    mesh, ft = build_nip_mesh(GEO, NipMeshParams(n_z=8, n_y=3, n_x=2))
+    s = FlowSettings(omega_roll=OMEGA, degree_u=1, dt=0.3125 / 24, rate0_rel=3e-2, v0_rel=v0_rel, mu_seal=0.0)
+    fl = NipFlow(mesh, ft, GEO, s, table_from_material(), uniform_inlet(0.02))
+    fl.initialise(0.0)
+    return fl
+
+
+def test_v0_reaches_its_target_below_rate0():
+    v_roll = OMEGA * R
+    fl_lo, fl_hi = _first_solve(0.005), _first_solve(0.1)
+    assert math.isclose(float(fl_lo.v0.value), 0.005 * v_roll, rel_tol=1e-12)
+    assert math.isclose(float(fl_hi.v0.value), 0.1 * v_roll, rel_tol=1e-12)
+    # the two smoothings give different velocity fields (the setting is not a no-op)
+    du = np.max(np.abs(fl_lo.u.x.array - fl_hi.u.x.array)) / np.max(np.abs(fl_hi.u.x.array))
+    assert du > 1e-3, du
