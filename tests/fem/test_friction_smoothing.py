@@ -2,8 +2,8 @@
 
 The first solve continues ε̇_0 from ε̇_ref down to its target with v_0 following it; v_0 then has to go on to
 ``v0_rel`` ω_R R on its own (before, a ``v0_rel`` below ``rate0_rel`` was silently kept at ``rate0_rel``).  The
-smaller v_0 must also change the solution: the Coulomb law is less smoothed, so the powder slips less on the rolls
-(|s|/v_0 grows as the traction approaches μ p_n)."""
+smaller v_0 must also change the solution (the regularised Coulomb law μ p_n s/√(|s|² + v_0²) differs), else the
+setting would be a no-op."""
 import h5py  # noqa: F401  -- before dolfinx
 import math
 
