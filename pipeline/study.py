@@ -6,8 +6,8 @@ recorded, and the outputs that matter are compared with the finest rung (the ref
 - DEM: time step, Young's modulus (softening with the time step scaled), particle radius, analytic vs triangulated
   walls — outputs: steady throughput, inlet v_z field, oscillation amplitude of the mean v_x at z1;
 - CG (on one DEM run): Δ/r_P, grid spacing, number of periods N — output: the inlet v_z field;
-- FEM (on one CG field): mesh size, time steps per period, regularising strain rate, transition α — outputs: peak
-  roll pressure, ribbon density mean and A/B amplitude.
+- FEM (on one CG field): mesh size, time steps per period, regularising strain rate, transition α, simulated
+  periods (the transient) — outputs: peak roll pressure, ribbon density mean and A/B amplitude, ribbon map.
 
 Errors are relative: |q − q_ref| / |q_ref| for scalars; for fields the L2 norm of the difference over the grid
 divided by the L2 norm of the reference field (both where the reference is valid).
@@ -134,9 +134,11 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
                                                        else (scene.fem.strain_rate_reg * f for f in (1, 4)))],
                FEM_OUTPUTS),
         Ladder("fem", "simulated periods", [Rung(f"{n:g} T_S", {"fem.n_periods": n}) for n in
-                                            (2 * scene.fem.n_periods, scene.fem.n_periods)],
+                                            ((8 * n_fem, 4 * n_fem, 2 * n_fem, n_fem) if not quick
+                                             else (2 * n_fem, n_fem))],
                FEM_OUTPUTS,
-               "Is the nip in its periodic state at the end of the run? (outputs are taken over the last third)"),
+               "Is the nip in its periodic state at the end of the run? (outputs are taken over the last third; "
+               "the ribbon map over the last screw period). 4 n is the standard preset's FEM, 8 n its check."),
         Ladder("fem", "DPC transition α", [Rung(f"alpha={a}", {"fem.alpha": a}) for a in (0.01, 0.03, 0.05)],
                FEM_OUTPUTS),
         # the whole pipeline: the ribbon density map at the gap (x across the roll width × phase of the last screw
@@ -148,8 +150,7 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
                PIPELINE_OUTPUTS,
                "FEM fidelity of the presets on this scene's DEM run (the DEM part of a preset is the knob below): "
                "reference h/2 and 4 n periods, standard 4 n periods (the nip's transient is the largest FEM error "
-               "measured on quick; h/1.4 was refused there by the FEM's overfeed check, its inlet integral being "
-               "mesh-dependent), quick the scene; ``quick`` ladders leave out the reference."),
+               "measured on quick), quick the scene; ``quick`` ladders leave out the reference."),
         Ladder("pipeline", DEM_THROUGH_FEM_KNOB,
                [Rung("scene", {}), Rung(f"seed={scene.seed + 1}", {"seed": scene.seed + 1}),
                 Rung(f"dt={dt0 * 0.5:.2g}", {"dem.dt": dt0 * 0.5}),

@@ -32,6 +32,22 @@ def test_every_ladder_rung_is_a_valid_scene_or_reported():
         assert len(lad.rungs) >= 2 and lad.stage in ("dem", "cg", "fem", "pipeline")
 
 
+def test_simulated_periods_ladder_reaches_the_standard_presets_fem_and_twice_it():
+    """The transient ladder holds the standard preset's 4 n periods (the end-to-end standard rung) and 8 n as its
+    check, finest (longest) first; the quick ladders keep 2 n and n."""
+    scene = load_scene(ROOT / "scenes" / "b050h_quick.yaml")
+    n = scene.fem.n_periods
+
+    def periods(quick):
+        lad = next(lad for lad in ladders(scene, quick) if lad.knob == "simulated periods")
+        return [r.overrides["fem.n_periods"] for r in lad.rungs]
+
+    standard = next(lad for lad in ladders(scene) if lad.stage == "pipeline" and lad.rungs[-2].label == "standard")
+    assert periods(False) == [8 * n, 4 * n, 2 * n, n]
+    assert standard.rungs[-2].overrides["fem.n_periods"] in periods(False)
+    assert periods(True) == [2 * n, n]
+
+
 def test_fem_ladder_with_synthetic_runner(tmp_path):
     """A fake FEM whose peak pressure converges as h^2: the study's errors must follow the same law."""
     scene = load_scene(ROOT / "scenes" / "tiny.yaml")
