@@ -322,14 +322,20 @@ def _richardson(v, h_ratio: float) -> tuple[float, float]:
 #: range on three meshes means they are not in the asymptotic range (the 3.9 of the previous session was such a case)
 ORDER_RANGE = (0.5, 2.5)
 
+#: time steps per screw period of the mesh-convergence case (see its docstring)
+MESH_CONVERGENCE_STEPS = 96
+
 
 def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     """Peak roll pressure of the marched (density-transported) steady state on 3 meshes refined by 2 in the profile.
 
     Uniform inlet, frictionless seals, so the solution does not vary over the width and one element layer in x is
     enough; velocity Q1 (the scene default).  Each mesh is marched to t_end (quick: 3.25 s, where the inlet and
-    outlet mass rates of the three meshes agree within 5e-3, measured) and the peak is averaged over the last
-    period.  The pressure is sampled every 0.1° of roll angle (241 points on the quick domain): the peak sits one
+    outlet mass rates of the three meshes agree within 1e-2, measured) and the peak is averaged over the last
+    period.  The time step is T_S/96 (``MESH_CONVERGENCE_STEPS``), not the T_S/24 of the other cases: a mesh study
+    needs the time error below the mesh error, and at T_S/24 it is not (measured on 24 × 8: the peak is 21.96,
+    23.96, 24.67 MPa at T_S/24, /48, /96, with 22–29 Newton step cuts at T_S/24 and none at T_S/96; the three-mesh
+    sequence at T_S/24 was not monotone, at T_S/96 it is).  The pressure is sampled every 0.1° of roll angle (241 points on the quick domain): the peak sits one
     to two elements upstream of the outlet row (the ribbon-speed outlet lowers the pressure on the last row), and
     the 13 samples (2° apart) used before missed it on meshes whose last element spans less than 2°.
     Richardson: observed order p = log2(|P1 − P2| / |P2 − P3|), P∞ = P3 + (P3 − P2)/(2^p − 1).  Passed when the
@@ -337,6 +343,7 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     is within 5 % of P∞.  The roll force per unit width, its order and the peak angle are reported alongside."""
     from fem.stage import _default_speed, run_settings, uniform_inlet
     st = _base(quick, mu_seal=0.0, degree_u=1)
+    st = replace(st, flow=replace(st.flow, dt=st.period / MESH_CONVERGENCE_STEPS))
     na = 241 if quick else 481
     st = replace(st, t_end=3.25 if quick else 5.0, record_from=0.0, n_x_out=3, n_angle_out=na)
     U = _default_speed(st)
@@ -364,7 +371,8 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
                "order_range_accepted": list(ORDER_RANGE), "peak_angle_deg": [r["peak_angle_deg"] for r in rows],
                "pressure_at_gap_Pa": [r["p_gap"] for r in rows], "force_per_width_N_m": forces,
                "force_observed_order": order_f, "force_richardson_N_m": f_inf, "n_angle_samples": na,
-               "mass_balance_rel_error": mass, "t_end_s": st.t_end, "velocity_degree": 1, "quick": quick,
+               "mass_balance_rel_error": mass, "t_end_s": st.t_end, "dt_s": st.flow.dt, "velocity_degree": 1,
+               "quick": quick,
                "what": "marched steady state (density transported), mean over the last period"},
               rel_error=rel)
     c["passed"] = bool(c["passed"] and ok)
