@@ -100,7 +100,10 @@ def _johanson_run(quick: bool):
         # with both, 5.3° on 6 x 2 x 3 Q2 with v_0 = 0.1 ω_R R, 11.9° on 24 x 8 x 1 Q1 with v_0 = 0.02 ω_R R);
         # one element layer across the width: uniform inlet and frictionless seals make the solution x-independent
         st = _base(quick, mu_seal=0.0, degree_u=1, v0_rel=0.02)
-        st = replace(st, mesh=replace(st.mesh, n_z=24 if quick else 36, n_y=8, n_x=1), n_x_out=3, n_angle_out=49)
+        # the time-converged step of the mesh study (MESH_CONVERGENCE_STEPS): at T_S/24 the per-step nip angle
+        # jumped over 5-20 deg and the peak was 2.00x Johanson's; at T_S/96 12.3-12.8 deg and 3.0x (measured)
+        st = replace(st, mesh=replace(st.mesh, n_z=24 if quick else 36, n_y=8, n_x=1), n_x_out=3, n_angle_out=49,
+                     flow=replace(st.flow, dt=st.period / MESH_CONVERGENCE_STEPS))
         g, fl = st.geometry, st.flow
         # feed pressure below the die curve's first point: ρ_α = ρ_in and σ_α = σ_die(ρ_in) (anchor "die")
         res, info = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.rho_in,
