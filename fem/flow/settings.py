@@ -60,7 +60,7 @@ class FlowSettings:
     snes_max_it: int = 30
     friction_passes: int = 1
     initial_passes: int = 3
-    max_cuts: int = 4
+    max_cuts: int = 8
     linear_solver: str = "mumps"
     outlet: str = "ribbon_speed"     # or "traction_free"
     inlet_components: str = "all"    # "axial": only u_z prescribed on the inlet (u_x, u_y free)
