@@ -100,10 +100,10 @@ def _johanson_run(quick: bool):
         # with both, 5.3° on 6 x 2 x 3 Q2 with v_0 = 0.1 ω_R R, 11.9° on 24 x 8 x 1 Q1 with v_0 = 0.02 ω_R R);
         # one element layer across the width: uniform inlet and frictionless seals make the solution x-independent
         st = _base(quick, mu_seal=0.0, degree_u=1, v0_rel=0.02)
-        # the time-converged step of the mesh study (MESH_CONVERGENCE_STEPS): at T_S/24 the per-step nip angle
+        # the time-converged step of the mesh study (TIME_CONVERGED_STEPS): at T_S/24 the per-step nip angle
         # jumped over 5-20 deg and the peak was 2.00x Johanson's; at T_S/96 12.3-12.8 deg and 3.0x (measured)
         st = replace(st, mesh=replace(st.mesh, n_z=24 if quick else 36, n_y=8, n_x=1), n_x_out=3, n_angle_out=49,
-                     flow=replace(st.flow, dt=st.period / MESH_CONVERGENCE_STEPS))
+                     flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
         g, fl = st.geometry, st.flow
         # feed pressure below the die curve's first point: ρ_α = ρ_in and σ_α = σ_die(ρ_in) (anchor "die")
         res, info = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.rho_in,
@@ -325,8 +325,9 @@ def _richardson(v, h_ratio: float) -> tuple[float, float]:
 #: range on three meshes means they are not in the asymptotic range (the 3.9 of the previous session was such a case)
 ORDER_RANGE = (0.5, 2.5)
 
-#: time steps per screw period of the mesh-convergence case (see its docstring)
-MESH_CONVERGENCE_STEPS = 96
+#: time steps per screw period of the cases that need the time error below the mesh error (mesh convergence,
+#: Johanson): see the mesh-convergence docstring for the measurement behind 96
+TIME_CONVERGED_STEPS = 96
 
 
 def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
@@ -335,18 +336,19 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     Uniform inlet, frictionless seals, so the solution does not vary over the width and one element layer in x is
     enough; velocity Q1 (the scene default).  Each mesh is marched to t_end (quick: 3.25 s, where the inlet and
     outlet mass rates of the three meshes agree within 1e-2, measured) and the peak is averaged over the last
-    period.  The time step is T_S/96 (``MESH_CONVERGENCE_STEPS``), not the T_S/24 of the other cases: a mesh study
+    period.  The time step is T_S/96 (``TIME_CONVERGED_STEPS``), not the T_S/24 of the other cases: a mesh study
     needs the time error below the mesh error, and at T_S/24 it is not (measured on 24 × 8: the peak is 21.96,
     23.96, 24.67 MPa at T_S/24, /48, /96, with 22–29 Newton step cuts at T_S/24 and none at T_S/96; the three-mesh
-    sequence at T_S/24 was not monotone, at T_S/96 it is).  The pressure is sampled every 0.1° of roll angle (241 points on the quick domain): the peak sits one
-    to two elements upstream of the outlet row (the ribbon-speed outlet lowers the pressure on the last row), and
-    the 13 samples (2° apart) used before missed it on meshes whose last element spans less than 2°.
+    sequence at T_S/24 was not monotone, at T_S/96 it is).  The pressure is sampled every 0.1° of roll angle (241
+    points on the quick domain): the peak sits one to two elements upstream of the outlet row (the ribbon-speed
+    outlet lowers the pressure on the last row), and the 13 samples (2° apart) used before missed it on meshes
+    whose last element spans less than 2°.
     Richardson: observed order p = log2(|P1 − P2| / |P2 − P3|), P∞ = P3 + (P3 − P2)/(2^p − 1).  Passed when the
     differences shrink, the observed order lies in ORDER_RANGE (consistent with the scheme) and the finest value
     is within 5 % of P∞.  The roll force per unit width, its order and the peak angle are reported alongside."""
     from fem.stage import _default_speed, run_settings, uniform_inlet
     st = _base(quick, mu_seal=0.0, degree_u=1)
-    st = replace(st, flow=replace(st.flow, dt=st.period / MESH_CONVERGENCE_STEPS))
+    st = replace(st, flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
     na = 241 if quick else 481
     st = replace(st, t_end=3.25 if quick else 5.0, record_from=0.0, n_x_out=3, n_angle_out=na)
     U = _default_speed(st)
