@@ -83,7 +83,7 @@ def case_uniform_inlet_width_symmetry(quick: bool = False) -> dict:
                   "peak_pressure_min_max_Pa": [float(pk.min()), float(pk.max())], "quick": quick}, rel_error=dev)
 
 
-def _johanson_run(quick: bool):
+def _johanson_run(quick: bool, mesh: tuple[int, int] | None = None):
     """Johanson (1965) for the FEM's powder and rolls, and the uniform-inlet FEM fed at Johanson's throughput.
 
     Like with like: Johanson's no-slip nip carries ρ_α h(α) cos α ω_R R per unit width, i.e. a ribbon density
@@ -91,8 +91,9 @@ def _johanson_run(quick: bool):
     the FEM's throughput is prescribed by its inlet (ρ_in U A_in), so the FEM is fed with
     U = ρ_gap,J g w_R ω_R R / (ρ_in A_in).  At the default throughput (ribbon density 0.6) mass conservation alone
     forbids a no-slip zone above ~11.7° (ρ_in h(θ) cos θ = 0.6 g), whatever the material: no comparison of nip angles
-    is meaningful there."""
-    key = ("johanson", quick)
+    is meaningful there.  ``mesh``: (n_z, n_y) instead of the case's 24 × 8 (quick) or 36 × 8 (full), for the mesh
+    study (benchmarks/fem_johanson_mesh.py)."""
+    key = ("johanson", quick, mesh)
     if key not in _CACHE:
         from fem.johanson import johanson_for_dpc
         from fem.stage import run_settings, uniform_inlet
@@ -102,7 +103,8 @@ def _johanson_run(quick: bool):
         st = _base(quick, mu_seal=0.0, degree_u=1, v0_rel=0.02)
         # the time-converged step of the mesh study (TIME_CONVERGED_STEPS): at T_S/24 the per-step nip angle
         # jumped over 5-20 deg and the peak was 2.00x Johanson's; at T_S/96 12.3-12.8 deg and 3.0x (measured)
-        st = replace(st, mesh=replace(st.mesh, n_z=24 if quick else 36, n_y=8, n_x=1), n_x_out=3, n_angle_out=49,
+        n_z, n_y = mesh or ((24, 8) if quick else (36, 8))
+        st = replace(st, mesh=replace(st.mesh, n_z=n_z, n_y=n_y, n_x=1), n_x_out=3, n_angle_out=49,
                      flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
         g, fl = st.geometry, st.flow
         # feed pressure below the die curve's first point: ρ_α = ρ_in and σ_α = σ_die(ρ_in) (anchor "die")
@@ -115,14 +117,19 @@ def _johanson_run(quick: bool):
     return _CACHE[key]
 
 
-def case_johanson_peak_pressure_ratio(quick: bool = False) -> list[dict]:
+def case_johanson_peak_pressure_ratio(quick: bool = False, mesh: tuple[int, int] | None = None) -> list[dict]:
     """Peak pressure and nip angle of the uniform-inlet FEM against Johanson (1965), same powder, rolls, μ and
     throughput (:func:`_johanson_run`).
 
-    FEM nip angle: the most upstream roll angle where the slip (u − v_roll)·t on the roll, averaged over the last
-    period (centre line, both rolls), reaches −5 % of the roll speed (onset of the quasi-stick zone; the per-step
-    crossing of fem.flow.outputs jumps by a factor 2-3 between steps on a flat slip profile, so the profile is
-    averaged first).  Johanson: the angle where
+    FEM nip angle: the upstream end of the quasi-stick zone that reaches the gap — scanning upstream from the gap,
+    the first roll angle where the slip (u − v_roll)·t on the roll, averaged over the last period (centre line,
+    both rolls), falls below −5 % of the roll speed (the per-step crossing jumps between steps on a flat slip
+    profile, so the profile is averaged first).  Also recorded: the angle at slip fractions of 2 and 10 % (the
+    regularised friction has no sharp stick point: the slip grows smoothly from the gap, so the angle depends on
+    the fraction), and Johanson's α moved to the FEM's density at α by Johanson's own kinematics
+    ρ_α h(α) cos α = ρ_gap S (``fem.flow.outputs.kinematic_nip_angle`` with ρ = the FEM's ρ(α)): Johanson keeps
+    ρ = ρ_in up to α, the DPC compacts the slip region, and, the throughput being prescribed, a denser slip region
+    starts sticking nearer the gap.  Johanson: the angle where
     the slip- and nip-region pressure gradients are equal (the powder stops slipping there).  Tolerance of the nip
     angle 25 %: Muliadi, Litster & Wassgren, Powder Technol. 221 (2012) 90-100, found 2-D FEM and Johanson nip
     angles to agree within 25 % for typical pharmaceutical powders.
@@ -137,7 +144,7 @@ def case_johanson_peak_pressure_ratio(quick: bool = False) -> list[dict]:
     (σ_α = σ_die(0.30), the powder at yield where it starts to compact: the anchor this case used before, which
     ignores the FEM's feed), and the FEM's pressure and density at Johanson's α."""
     from fem.johanson import johanson_rolling
-    st, U, res, info, m = _johanson_run(quick)
+    st, U, res, info, m = _johanson_run(quick, mesh)
     s = m["_series"]
     g = st.geometry
     n = max(1, int(round(st.period / st.flow.dt)))
@@ -145,19 +152,23 @@ def case_johanson_peak_pressure_ratio(quick: bool = False) -> list[dict]:
     p_mean = np.mean(0.5 * (s["pressure_upper"][-n:] + s["pressure_lower"][-n:]), axis=0)     # (na, nx)
     p_c = p_mean[:, p_mean.shape[1] // 2]
     pk = float(np.mean(np.max(p_mean, axis=0)))
-    from fem.flow.outputs import nip_angle_from_slip
+    from fem.flow.outputs import kinematic_nip_angle, nip_angle_from_slip
     v_roll = st.flow.omega_roll * g.radius
     slip_mean = np.mean(s["slip_centre"][-n:], axis=0)
     nip, neutral = nip_angle_from_slip(th, slip_mean, v_roll)
+    rho_gap_fem = float(np.mean(s["density_gap"][-n:]))
+    rho_c = np.mean(s["density_mid"][-n:], axis=0)
+    rho_c = rho_c[:, rho_c.shape[1] // 2]
+    # Johanson's kinematics (ρ_in h(α) cos α = ρ_gap,J S) with the FEM's density at α in place of ρ_in
+    rho_at_alpha = float(np.interp(res.nip_angle, th, rho_c))
+    alpha_moved = kinematic_nip_angle(th, np.full_like(th, rho_at_alpha), info["rho_gap"], g.gap, g.d_roll)
     nip_steps = np.asarray(s["nip_angle"][-n:])
     feed = float(p_c[-1])                                    # FEM pressure at its most upstream roll angle
     slip_j = johanson_rolling(info["K"], info["delta"], info["phi_w"], g.d_roll, g.gap, g.w_roll, feed,
                               feed_angle=float(th[-1]))
     p_fem_alpha = float(np.interp(res.nip_angle, th, p_c))
-    rho_mid = np.mean(s["density_mid"][-n:], axis=0)
-    rho_alpha_fem = float(np.interp(res.nip_angle, th, rho_mid[:, rho_mid.shape[1] // 2]))
     par = {"K": info["K"], "delta_rad": info["delta"], "phi_w_rad": info["phi_w"], "rho_in": st.flow.rho_in,
-           "johanson_rho_gap": info["rho_gap"], "fem_rho_gap": float(np.mean(s["density_gap"][-n:])),
+           "johanson_rho_gap": info["rho_gap"], "fem_rho_gap": rho_gap_fem,
            "inlet_speed_m_s": U, "D_roll": g.d_roll, "S": g.gap, "W": g.w_roll, "mu_roll": st.flow.mu_roll,
            "fem_domain_max_angle_rad": float(th[-1]), "fem_inlet_pressure_Pa": feed,
            "fem_neutral_angle_rad": neutral,
@@ -167,10 +178,17 @@ def case_johanson_peak_pressure_ratio(quick: bool = False) -> list[dict]:
                                                for d in (0, 3, 6, 10, 14, 17.3, 20, 23)},
            "fem_pressure_at_johanson_alpha_Pa": p_fem_alpha,
            "johanson_slip_pressure_at_alpha_from_fem_inlet_Pa": float(slip_j.sigma_alpha),
-           "fem_density_at_johanson_alpha": rho_alpha_fem,
+           "fem_density_at_johanson_alpha": rho_at_alpha,
            "fem_mass_balance_rel_error": m["mass_balance_rel_error"], "quick": quick,
-           "fem_nip_definition": "most upstream angle where the slip (x = 0, mean of both rolls, mean over the last "
-                                 "period) reaches -5 % of the roll speed"}
+           "fem_nip_angle_at_slip_fraction_rad": {f"{f:g}": nip_angle_from_slip(th, slip_mean, v_roll, f)[0]
+                                                  for f in (0.02, 0.05, 0.10)},
+           "johanson_alpha_at_fem_density_at_alpha_rad": alpha_moved,
+           "fem_density_at_johanson_alpha_over_rho_in": rho_at_alpha / st.flow.rho_in,
+           "fem_mesh_nz_ny": [st.mesh.n_z, st.mesh.n_y],
+           "fem_profiles_centre_line": {"roll_angle_rad": th.tolist(), "slip_over_roll_speed": (slip_mean / v_roll).tolist(),
+                                        "density": rho_c.tolist(), "pressure_Pa": p_c.tolist()},
+           "fem_nip_definition": "upstream end of the zone adjacent to the gap where the slip (x = 0, mean of both "
+                                 "rolls, mean over the last period) is >= -5 % of the roll speed"}
     ratio = pk / slip_j.peak_pressure
     # a factor 2 either way: max(r, 1/r) − 1 ≤ 1 (|r − 1| ≤ 1 let any ratio below 2 pass, 0.18 included)
     factor_err = max(ratio, 1.0 / ratio) - 1.0 if ratio > 0 else float("inf")

@@ -6,9 +6,13 @@ torque per roll.  Identical on any number of MPI ranks (point values and integra
   z = z_gap − R sin θ, |y| = y_axis − R cos θ;
 * ribbon density: ρ at the minimum gap (z = z_gap, y = 0) over x;
 * traces A and B at x = ∓(w_R/2 − 5 mm): peak over θ of the mean of both rolls' pressures; ρ at the gap;
-* slip s = (u − v_roll)·t (t the roll surface direction, along the flow): neutral angle = the most upstream θ where
-  s ≥ 0 (material as fast as the roll, the friction reverses), nip angle = the most upstream θ where s ≥ −f v_R
-  (onset of the quasi-stick zone, f = nip_slip_fraction), both on x = 0, mean of the two rolls, linear interpolation;
+* slip s = (u − v_roll)·t (t the roll surface direction, along the flow), on x = 0, mean of the two rolls: nip
+  angle = the upstream end of the quasi-stick zone that reaches the gap, i.e. scanning upstream from θ = 0 the first
+  θ where s falls below −f v_R (f = nip_slip_fraction); neutral angle = the same for s < 0 (the zone where the
+  material is as fast as the roll or faster, the friction reversed); linear interpolation.  Johanson's nip region
+  is contiguous with the gap by construction (it runs from α to the gap); an isolated slow-slip patch further
+  upstream is not the nip (the "most upstream crossing" used before picked such a patch at ~20° on fine meshes and
+  made the angle jump from 13.8° to 21° between two meshes, docs/johanson.md);
 * force on each roll F = ∫ (p n − τ) ds, τ the Coulomb traction on the powder, torque T_x = ∫ [r × (p n − τ)]_x ds
   about the roll axis (N, N·m; sign: the separating force of the upper roll is +y).
 """
@@ -18,28 +22,51 @@ import numpy as np
 
 from .sampling import PointSampler
 
-__all__ = ["NipProbe", "AB_OFFSET", "nip_angle_from_slip"]
+__all__ = ["NipProbe", "AB_OFFSET", "nip_angle_from_slip", "kinematic_nip_angle"]
 
 AB_OFFSET = 0.005   # m, A and B lie 5 mm from the seals (thesis 3.5.2)
 
 
-def _first_crossing(theta_desc, s, level):
-    """Largest θ (scanning from upstream, θ descending) where s first reaches ``level``; linear interpolation."""
-    for i in range(len(theta_desc)):
-        if s[i] >= level:
+def _zone_edge(theta_asc, s, level):
+    """Upstream end [rad] of the zone adjacent to the gap where s ≥ ``level``: scanning θ upward from the gap
+    (θ ascending), the first crossing below ``level``, linearly interpolated; 0 if s < level at the gap, the largest
+    θ if s never falls below it."""
+    theta_asc = np.asarray(theta_asc, float)
+    s = np.asarray(s, float)
+    for i in range(len(theta_asc)):
+        if s[i] < level:
             if i == 0:
-                return float(theta_desc[0])
-            t0, t1, s0, s1 = theta_desc[i - 1], theta_desc[i], s[i - 1], s[i]
+                return 0.0
+            t0, t1, s0, s1 = theta_asc[i - 1], theta_asc[i], s[i - 1], s[i]
             return float(t0 + (level - s0) * (t1 - t0) / (s1 - s0))
-    return 0.0
+    return float(theta_asc[-1])
 
 
 def nip_angle_from_slip(roll_angle, slip, v_roll: float, fraction: float = 0.05) -> tuple[float, float]:
-    """(nip angle, neutral angle) [rad] from a slip profile over the ascending roll angle: the most upstream angles
-    where the slip reaches −fraction·v_roll and 0 (linear interpolation; 0 if never reached)."""
-    th_desc = np.asarray(roll_angle, float)[::-1]
-    s = np.asarray(slip, float)[::-1]
-    return _first_crossing(th_desc, s, -fraction * v_roll), _first_crossing(th_desc, s, 0.0)
+    """(nip angle, neutral angle) [rad] from a slip profile over the ascending roll angle: the upstream ends of the
+    zones adjacent to the gap where the slip is ≥ −fraction·v_roll and ≥ 0 (linear interpolation)."""
+    return (_zone_edge(roll_angle, slip, -fraction * v_roll), _zone_edge(roll_angle, slip, 0.0))
+
+
+def kinematic_nip_angle(roll_angle, rho, rho_gap: float, gap: float, d_roll: float) -> float:
+    """The roll angle [rad] where powder moving with the rolls would carry the gap's mass flow.
+
+    Between the rolls at roll angle θ the section is h(θ) = S + D(1 − cos θ) high; powder that sticks to the rolls
+    moves axially at ω_R R cos θ, so a no-slip zone carries ρ(θ) h(θ) cos θ ω_R R per unit width, and mass
+    conservation (steady, ∂ρ/∂t = 0) asks ρ(θ) h(θ) cos θ = ρ_gap S.  Upstream of the angle where this holds the
+    roll carries more than the gap passes, so the powder must slip: it is the kinematic upper bound of a nip angle
+    for a given density profile ρ(θ) (Johanson's α obeys it with ρ = ρ_α, the powder uncompacted until α).
+    ``rho`` over the ascending ``roll_angle``; the most upstream angle where ρ h cos θ ≤ ρ_gap S (ρ h cos θ grows
+    upstream: h grows faster than the slip region compacts), linearly interpolated; the largest angle if it holds
+    there, 0 if it never holds."""
+    th = np.asarray(roll_angle, float)
+    q = np.asarray(rho, float) * (gap + d_roll * (1.0 - np.cos(th))) * np.cos(th) - rho_gap * gap
+    for i in range(len(th) - 1, -1, -1):
+        if q[i] <= 0.0:
+            if i == len(th) - 1:
+                return float(th[-1])
+            return float(th[i] + (0.0 - q[i]) * (th[i + 1] - th[i]) / (q[i + 1] - q[i]))
+    return 0.0
 
 
 class NipProbe:
@@ -158,13 +185,13 @@ class NipProbe:
         out["pressure_A"], out["pressure_B"] = float(np.max(pm[:, 0])), float(np.max(pm[:, 1]))
         out["density_A"], out["density_B"] = float(rho[nx]), float(rho[nx + 1])
         # nip / neutral angle on the centre line (interpolate the slip to x = 0)
-        th_desc = self.roll_angle[::-1]
         vR = fl.v_roll
         nips, neutrals = [], []
         for name in ("upper", "lower"):
-            s0 = np.array([np.interp(0.0, self.x, row) for row in slips[name][:, :nx]])[::-1]
-            nips.append(_first_crossing(th_desc, s0, -self.f_nip * vR))
-            neutrals.append(_first_crossing(th_desc, s0, 0.0))
+            s0 = np.array([np.interp(0.0, self.x, row) for row in slips[name][:, :nx]])
+            nip, neutral = nip_angle_from_slip(self.roll_angle, s0, vR, self.f_nip)
+            nips.append(nip)
+            neutrals.append(neutral)
         out["nip_angle"] = float(np.mean(nips))
         out["neutral_angle"] = float(np.mean(neutrals))
         # slip on the centre line over the roll angle (ascending θ), mean of both rolls [m/s]: averaging it over a
