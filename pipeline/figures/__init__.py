@@ -1,4 +1,6 @@
-"""Thesis figures reproduced by the pipeline: one file per figure, named after it (fig3_15.png for figure 3.15).
+"""Thesis figures reproduced by the pipeline: one file per figure, named after it (fig3_15.png for figure 3.15),
+plus ``fem_periods`` (not in the thesis: the FEM's mass budget per screw period, how far the nip got towards its
+periodic state).
 
 ``FIGURES`` is the registry of the B050H press (chapter 3), ``CONVEYOR_FIGURES`` that of the chapter-2 conveyor
 (fig2_*, from the conveyor sweep), ``REGISTRY`` both and ``figures_for(scene)`` those of the scene's device: figure
@@ -46,6 +48,9 @@ FIGURES: dict[str, Figure] = {f.name: f for f in (
            ("fem/nip.h5",), "pipeline.figures.fem:fig3_14"),
     Figure("fig3_15", "Ribbon maps of relative density and pressure over width and time, traces A and B",
            ("fem/nip.h5",), "pipeline.figures.fem:fig3_15"),
+    # not a thesis figure: how far the FEM got towards its periodic state (the largest FEM error measured on quick)
+    Figure("fem_periods", "FEM mass budget, ribbon density and peak pressure per screw period",
+           ("fem/metrics.json",), "pipeline.figures.fem:fem_periods"),
 )}
 
 

@@ -1,5 +1,6 @@
-"""FEM figures (thesis figs. 3.13–3.15): pure matplotlib functions (arrays in, PNG out) and thin
-``figN(scene, root, out)`` wrappers that read ``results/<scene>/fem/nip.h5``.
+"""FEM figures (thesis figs. 3.13–3.15, and ``fem_periods``, the march to the periodic state): pure matplotlib
+functions (arrays in, PNG out) and thin ``figN(scene, root, out)`` wrappers that read ``results/<scene>/fem/nip.h5``
+(``fem_periods``: ``fem/metrics.json``).
 
 No pyplot (Agg canvas).  Lengths in cm, velocities in cm/s, pressures in MPa as in the thesis; arrays are SI.
 """
@@ -11,7 +12,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-__all__ = ["plot_inlet_vz_phases", "plot_outlet_two_times", "plot_ribbon_maps", "fig3_13", "fig3_14", "fig3_15"]
+__all__ = ["plot_inlet_vz_phases", "plot_outlet_two_times", "plot_ribbon_maps", "plot_period_budget", "fig3_13",
+           "fig3_14", "fig3_15", "fem_periods"]
 
 CM, MPA = 100.0, 1e-6
 
@@ -104,6 +106,36 @@ def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, capt
     return _save(fig, out)
 
 
+def plot_period_budget(out, *, budget, tolerance=0.01, caption=""):
+    """The FEM's march to its periodic state, one point per screw period k (metrics.json ``period_budget``):
+    (a) the mass budget over the inflow of the period — storage d/dt ∫ρ dx, clip (the density clip's sink) and
+    outflow − 1, with the ± tolerance of the periodic criterion; (b) the period's mean ribbon density and mean
+    peak roll pressure.  In the periodic state storage → 0 and outflow + clip → 1."""
+    k = np.array([b["period"] for b in budget], float)
+    val = lambda key: np.array([np.nan if b.get(key) is None else b[key] for b in budget], float)  # noqa: E731
+    fig = Figure(figsize=(10, 6.5))
+    a1, a2 = fig.subplots(2, 1, sharex=True)
+    a1.axhspan(-100 * tolerance, 100 * tolerance, color="0.9", label=f"±{100 * tolerance:g} % (periodic criterion)")
+    a1.plot(k, 100 * val("storage_over_inflow"), "o-", label="storage / inflow")
+    a1.plot(k, 100 * val("clipped_over_inflow"), "s-", label="clipped / inflow")
+    a1.plot(k, 100 * (val("outflow_over_inflow") - 1), "^-", label="outflow / inflow − 1")
+    a1.axhline(0, color="k", lw=0.6)
+    a1.set_ylabel("per screw period [%]")
+    a1.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
+    a1.set_title("a) mass budget of each screw period", fontsize=9)
+    a2.plot(k, val("ribbon_density_mean"), "o-", color="C0")
+    a2.set_ylabel("mean ribbon density ρ_gap", color="C0")
+    a3 = a2.twinx()
+    a3.plot(k, MPA * val("peak_pressure_Pa"), "s--", color="C3")
+    a3.set_ylabel("mean peak pressure [MPa]", color="C3")
+    a2.set_xlabel("screw period k")
+    a2.set_title("b) ribbon density and peak roll pressure", fontsize=9)
+    fig.subplots_adjust(right=0.72, hspace=0.3)
+    if caption:
+        fig.suptitle(caption, fontsize=9)
+    return _save(fig, out)
+
+
 # ------------------------------------------------------------------ registry wrappers
 def _read(root):
     from pipeline.contracts.nip import read_nip
@@ -148,3 +180,17 @@ def fig3_15(scene, root, out):
     p_gap = 0.5 * (np.max(d.pressure_upper, axis=1) + np.max(d.pressure_lower, axis=1))   # peak over the angle
     return plot_ribbon_maps(out, x=d.x, times=d.times, density_gap=d.density_gap, pressure_gap=p_gap, x_A=d.x_A,
                             x_B=d.x_B, caption=_caption(scene))
+
+
+def fem_periods(scene, root, out):
+    import json
+    p = Path(root) / "fem" / "metrics.json"
+    try:
+        m = json.loads(p.read_text())
+        budget = m["period_budget"]
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+        raise LookupError(f"{p}: no usable period_budget ({type(e).__name__}: {e})") from None
+    if not isinstance(budget, list) or not budget or not all(isinstance(b, dict) and "period" in b for b in budget):
+        raise LookupError(f"{p}: period_budget is empty or malformed")
+    return plot_period_budget(out, budget=budget, tolerance=float(scene.fem.periodic_tolerance),
+                              caption=_caption(scene))
