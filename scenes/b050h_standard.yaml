@@ -8,7 +8,8 @@
 #        measured), 24 steps per T_S, at least 12 T_S and on to the periodic state (stored mass < 1 % of the inflow
 #        per period), at most 48 T_S: at 4 mm the nip reaches it after 37 T_S (821 s CPU, measured; 12 T_S is 16 %
 #        off it on the ribbon map); the run checkpoints every period, so a stopped run resumes.
-#   Cost ~4 000 s CPU on one core end to end (extrapolated; not run end to end here).
+#   Cost 1 868 s CPU on one core end to end (measured, edcb1b3: DEM 12.75 s simulated, FEM periodic after 25 T_S
+#   with 3.6 % of the inflow clipped at the density ceiling; marching on to 43 T_S moves the ribbon map by 3 %).
 name: b050h_standard
 fidelity: standard
 description: >
