@@ -1,7 +1,9 @@
 # The "standard" preset of docs/accuracy-cost.md: the quick scene's device with the settings the accuracy-cost study
 # justifies (each number below is from that page; "extrapolated" where it says so):
 #   DEM  Y = 1e6 Pa and dt = 4e-5 s as quick: from 1e6 to 1e8 Pa no DEM output moved beyond its noise floor on quick
-#        (throughput within 0.6 %, measured) while 1e8 costs 4.2x the CPU; the CPU goes into 7 gathering periods
+#        (throughput within 0.6 %, measured) while 1e8 costs 4.2x the CPU; at 1e9 Pa (7x the CPU) the throughput is
+#        2.5-3.3 % below the softer rungs (4-5x the floor, measured): a ~3 % softening bias, below the FEM mesh
+#        error; the CPU goes into 7 gathering periods
 #        instead: time-mean inlet-field noise <= 5 % (from 9 % at 2 periods, extrapolated with 1/sqrt(N)).
 #   CG   as quick, N = all 7 periods.
 #   FEM  h = 2.9 mm (6.7 % on the peak, 10.5 % on the ribbon map against 2 mm at 3 T_S, 4.2x the 4 mm CPU,
