@@ -6,7 +6,7 @@ v_0 = 0.02 ω_R R, T_S/96, 3.25 s) on refined meshes n_z × n_y.  Prints per mes
 ratio, the FEM inlet pressure and the CPU time; writes each mesh's case parameters (JSON, with the centre-line slip,
 density and pressure profiles) and a plot of the slip profiles.
 
-    python benchmarks/fem_johanson_mesh.py --out /tmp/jo 24x8 36x12 48x16 56x19 64x21
+    python benchmarks/fem_johanson_mesh.py --out results/benchmarks/johanson_mesh 24x8 36x12 48x16 56x19 64x21
 
 Cost (1 thread): ~65 / 150 / 310 / 670 / 990 s CPU for the five meshes above.
 """

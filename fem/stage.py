@@ -323,7 +323,7 @@ def _metrics(st, flow, res, feed) -> dict:
     storage = m["mass_storage_rate_last_period"]
     if mi and np.isfinite(storage) and abs(storage) > st.periodic_tol * mi:
         m["solver_messages"].append(
-            f"the stored mass still changes by {m['mass_storage_rate_last_period'] / mi:.1%} of the inflow per unit "
+            f"the stored mass still changes by {storage / mi:.1%} of the inflow per unit "
             f"time in the last period: the transient is not over " + (
                 "(raise fem.n_periods, or set fem.max_periods to march on to the periodic state; a run resumes from "
                 "its checkpoint)" if st.t_max is None else "(see the periodic state below)"))

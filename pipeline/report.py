@@ -65,7 +65,7 @@ def caveats(scene, metrics: dict) -> list[str]:
     mb = fem.get("mass_balance_rel_error")
     qi = fem.get("mass_in_last_period")
     stored, clipped = fem.get("mass_storage_rate_last_period"), fem.get("mass_clipped_rate_last_period")
-    tol = 0.01
+    tol = float(scene.fem.periodic_tolerance)     # the stage's own periodic-state criterion
     if all(isinstance(v, (int, float)) for v in (qi, stored, clipped)) and qi:
         if abs(stored) > tol * qi:
             ps = fem.get("periodic_state") or {}
@@ -74,7 +74,7 @@ def caveats(scene, metrics: dict) -> list[str]:
             out.append(f"The FEM nip is still filling: it stored {100 * stored / qi:.0f} % of its inflow in the last "
                        f"screw period, so it has not reached its periodic state {how}; pressures and densities are "
                        "transient values (docs/accuracy-cost.md: the quick scene's nip needs 37 screw periods).")
-        if clipped > tol * qi:
+        if clipped > 0.01 * qi:                       # the stage's clip message threshold (fem/stage.py)
             out.append(f"The FEM density clip removed {100 * clipped / qi:.0f} % of the inflow in the last period: "
                        "the powder jams at the density ceiling and the outflow is not the inflow.")
     elif isinstance(mb, (int, float)) and mb > 0.01:
