@@ -65,7 +65,7 @@ def caveats(scene, metrics: dict) -> list[str]:
     mb = fem.get("mass_balance_rel_error")
     qi = fem.get("mass_in_last_period")
     stored, clipped = fem.get("mass_storage_rate_last_period"), fem.get("mass_clipped_rate_last_period")
-    tol = float(scene.fem.periodic_tolerance)     # the stage's own periodic-state criterion
+    tol = 0.01     # fem.periodic_tolerance's default, the stage's periodic-state criterion
     if all(isinstance(v, (int, float)) for v in (qi, stored, clipped)) and qi:
         if abs(stored) > tol * qi:
             ps = fem.get("periodic_state") or {}
