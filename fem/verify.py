@@ -305,18 +305,18 @@ def case_mass_balance_periodic(quick: bool = False) -> dict:
     (the only sink of the discrete scheme, fem/flow/solver.py) to stay below 1 % of the inflow, so that the
     agreement is not a cancellation of a still-filling nip against a clip."""
     st, U, amp, m = _periodic_run(quick)
-    s = m["_series"]
-    n = max(2, int(round(st.period / st.flow.dt)))
-    t = s["times"][-n:]
-    qi, qo = float(np.mean(s["mass_in"][-n:])), float(np.mean(s["mass_out"][-n:]))
-    M = s["mass_total"][-n:]
-    storage = float((M[-1] - M[0]) / (t[-1] - t[0])) if len(t) > 1 else float("nan")
-    clipped = float(np.sum(s["clipped_mass"][-n:]) / (n * st.flow.dt))
+    # the last period's budget as the stage writes it to metrics.json (fem/stage.py; its closure in − out = storage
+    # + clipped is tested in tests/fem/test_flow_tiny_nip.py): the storage is taken from the state before the
+    # window's first step, so that it covers the same steps as the mean rates
+    qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
+    storage, clipped = m["mass_storage_rate_last_period"], m["mass_clipped_rate_last_period"]
+    t = m["_series"]["times"]
     c = _case("mass_balance_periodic", "outlet_mass_rate_period_mean", "m^3/s (relative density x volume rate)",
               qi, qo, 0.01,
               {"inlet_speed_m_s": U, "inlet_amplitude": amp, "rho_in": st.flow.rho_in, "mu_seal": st.flow.mu_seal,
-               "window_s": [float(t[0]), float(t[-1])], "storage_rate_over_inflow": storage / qi,
+               "window_s": [float(t[-1] - st.period), float(t[-1])], "storage_rate_over_inflow": storage / qi,
                "clipped_rate_over_inflow": clipped / qi,
+               "budget_residual_over_inflow": (qi - qo - storage - clipped) / qi, "step_cuts": m["step_cuts"],
                "ribbon_density_estimate": m["ribbon_density_estimate"], "ribbon_density_mean": m["ribbon_density_mean"],
                "quick": quick, "expected_is": "mean inlet mass rate over the last screw period"})
     c["passed"] = bool(c["passed"] and abs(storage) <= 0.01 * qi and abs(clipped) <= 0.01 * qi)
