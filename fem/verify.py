@@ -410,16 +410,22 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     points on the quick domain): the peak sits one to two elements upstream of the outlet row (the ribbon-speed
     outlet lowers the pressure on the last row), and the 13 samples (2° apart) used before missed it on meshes
     whose last element spans less than 2°.
-    Richardson: observed order p = log2(|P1 − P2| / |P2 − P3|), P∞ = P3 + (P3 − P2)/(2^p − 1).  Passed when the
-    differences shrink, the observed order lies in ORDER_RANGE (consistent with the scheme) and the finest value
-    is within 5 % of P∞.  The roll force per unit width, its order and the peak angle are reported alongside."""
+    Richardson on the finest three meshes: observed order p = log2(|P1 − P2| / |P2 − P3|),
+    P∞ = P3 + (P3 − P2)/(2^p − 1).  Passed when the differences shrink, the observed order lies in ORDER_RANGE
+    (consistent with the scheme) and the finest value is within 5 % of P∞.  The roll force per unit width, its
+    order and the peak angle are reported alongside.
+    The full case runs a fourth mesh (profile ×8, 96 × 24) and gates the finest three: its coarsest mesh, 12 × 3,
+    has three elements across the gap, and the order of 12 × 3 / 24 × 6 / 48 × 12 was 2.93 (ninth session),
+    outside ORDER_RANGE, i.e. not yet in the asymptotic range; that triplet's order is reported too.  Measured
+    (tenth session): 20.75 / 24.90 / 25.45 / 25.78 MPa, order 0.72 on the finest three, P∞ 26.30 MPa, the finest
+    2.0 % below it; 96 × 24 alone costs 78 min CPU."""
     from fem.stage import _default_speed, run_settings, uniform_inlet
     st = _base(quick, mu_seal=0.0, degree_u=1)
     st = replace(st, flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
     na = 241 if quick else 481
     st = replace(st, t_end=3.25 if quick else 5.0, record_from=0.0, n_x_out=3, n_angle_out=na)
     U = _default_speed(st)
-    refs = (1.0, 2.0, 4.0)
+    refs = (1.0, 2.0, 4.0) if quick else (1.0, 2.0, 4.0, 8.0)
     rows, dofs, mass = [], [], []
     for r in refs:
         mp = replace(st.mesh, n_z=round(st.mesh.n_z * r), n_y=round(st.mesh.n_y * r), n_x=1)
@@ -430,8 +436,9 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     peaks = [r["peak"] for r in rows]
     forces = [r["force_per_width"] for r in rows]
     h_ratio = refs[1] / refs[0]
-    order, p_inf = _richardson(peaks, h_ratio)
-    order_f, f_inf = _richardson(forces, h_ratio)
+    order, p_inf = _richardson(peaks[-3:], h_ratio)
+    order_f, f_inf = _richardson(forces[-3:], h_ratio)
+    order_coarse = _richardson(peaks[:3], h_ratio)[0] if len(refs) > 3 else order
     p3 = peaks[-1]
     ok = np.isfinite(order) and ORDER_RANGE[0] <= order <= ORDER_RANGE[1]
     rel = abs(p3 - p_inf) / abs(p_inf) if np.isfinite(p_inf) else float("inf")
@@ -440,6 +447,7 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
               {"refinements": list(refs), "mesh_profiles": [[round(st.mesh.n_z * r), round(st.mesh.n_y * r)]
                                                             for r in refs],
                "peaks_Pa": peaks, "velocity_dofs": dofs, "observed_order": order,
+               "observed_order_coarsest_three": order_coarse,
                "order_range_accepted": list(ORDER_RANGE), "peak_angle_deg": [r["peak_angle_deg"] for r in rows],
                "pressure_at_gap_Pa": [r["p_gap"] for r in rows], "force_per_width_N_m": forces,
                "force_observed_order": order_f, "force_richardson_N_m": f_inf, "n_angle_samples": na,
