@@ -310,11 +310,10 @@ def case_mass_balance_periodic(quick: bool = False) -> dict:
     # window's first step, so that it covers the same steps as the mean rates
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
     storage, clipped = m["mass_storage_rate_last_period"], m["mass_clipped_rate_last_period"]
-    t = m["_series"]["times"]
     c = _case("mass_balance_periodic", "outlet_mass_rate_period_mean", "m^3/s (relative density x volume rate)",
               qi, qo, 0.01,
               {"inlet_speed_m_s": U, "inlet_amplitude": amp, "rho_in": st.flow.rho_in, "mu_seal": st.flow.mu_seal,
-               "window_s": [float(t[-1] - st.period), float(t[-1])], "storage_rate_over_inflow": storage / qi,
+               "window_s": [m["t_end_s"] - st.period, m["t_end_s"]], "storage_rate_over_inflow": storage / qi,
                "clipped_rate_over_inflow": clipped / qi,
                "budget_residual_over_inflow": (qi - qo - storage - clipped) / qi, "step_cuts": m["step_cuts"],
                "ribbon_density_estimate": m["ribbon_density_estimate"], "ribbon_density_mean": m["ribbon_density_mean"],
