@@ -280,6 +280,16 @@ def periodic_stats(t, y, period):
 def _metrics(st, flow, res, feed) -> dict:
     t = res["times"]
     last = slice(max(0, len(t) - max(1, int(round(st.period / st.flow.dt)))), None)   # last period
+    # the length of each step of the last period: a run whose end is not a whole number of steps from its start
+    # ends on a shorter step (march.py), so the period means are weighted by the step (the mass budget below
+    # closes only then: with equal weights a last step of 0.6 dt left 0.14 % of the inflow unaccounted)
+    i0 = last.start - 1 if last.start > 0 else last.start
+    w = np.diff(np.r_[t[i0] if last.start > 0 else t[0] - st.flow.dt, t[last]]) if len(t) else np.zeros(0)
+
+    def mean(a):
+        """The step-weighted mean over the last period (along the first axis)."""
+        return np.tensordot(w, np.asarray(a)[last], axes=(0, 0)) / np.sum(w)
+
     m = {
         "n_cells": int(flow.mesh.topology.index_map(3).size_global),
         "n_velocity_dofs": int(flow.V.dofmap.index_map.size_global * 3),
@@ -288,16 +298,16 @@ def _metrics(st, flow, res, feed) -> dict:
         "inlet_volume_rate_m3_s": feed["inlet_volume_rate"],
         "ribbon_density_estimate": feed["ribbon_density_estimate"],
         "inlet_nodal_flux_ratio": feed["inlet_nodal_flux_ratio"],
-        "mass_in_last_period": float(np.mean(res["mass_in"][last])),
-        "mass_out_last_period": float(np.mean(res["mass_out"][last])),
-        "peak_pressure_Pa": float(np.mean(res["peak_pressure"][last])),
-        "nip_angle_deg": float(np.degrees(np.mean(res["nip_angle"][last]))),
-        "neutral_angle_deg": float(np.degrees(np.mean(res["neutral_angle"][last]))),
-        "roll_force_upper_N": [float(v) for v in np.mean(res["force_upper"][last], axis=0)],
-        "roll_force_lower_N": [float(v) for v in np.mean(res["force_lower"][last], axis=0)],
-        "roll_torque_upper_Nm": float(np.mean(res["torque_upper"][last])),
-        "roll_torque_lower_Nm": float(np.mean(res["torque_lower"][last])),
-        "ribbon_density_mean": float(np.mean(res["density_gap"][last])),
+        "mass_in_last_period": float(mean(res["mass_in"])),
+        "mass_out_last_period": float(mean(res["mass_out"])),
+        "peak_pressure_Pa": float(mean(res["peak_pressure"])),
+        "nip_angle_deg": float(np.degrees(mean(res["nip_angle"]))),
+        "neutral_angle_deg": float(np.degrees(mean(res["neutral_angle"]))),
+        "roll_force_upper_N": [float(v) for v in mean(res["force_upper"])],
+        "roll_force_lower_N": [float(v) for v in mean(res["force_lower"])],
+        "roll_torque_upper_Nm": float(mean(res["torque_upper"])),
+        "roll_torque_lower_Nm": float(mean(res["torque_lower"])),
+        "ribbon_density_mean": float(np.mean(mean(res["density_gap"]))),   # over time, then x
         "newton_iterations_total": int(np.sum(res["newton_its"])),
         "step_cuts": int(np.sum(res["cuts"])),
         "density_clipped_low": int(np.sum(res["clipped_low"])),
@@ -314,11 +324,10 @@ def _metrics(st, flow, res, feed) -> dict:
     # from the state before the window's first step (the end of the previous period), so that storage covers the
     # same steps as the mean in- and outflow (in − out = storage + clipped); from the window's first step it missed
     # one step (2.4 % against the period budget's −0.2 % on the periodic tiny nip)
-    i0 = last.start - 1 if last.start > 0 else last.start
     span = float(tl[-1] - t[i0]) if len(tl) > 1 else 0.0
     m["mass_storage_rate_last_period"] = (float((Ml[-1] - res["mass_total"][i0]) / span) if span > 0
                                           else float("nan"))
-    dt_rec = float(len(tl) * st.flow.dt)
+    dt_rec = float(np.sum(w))
     m["mass_clipped_rate_last_period"] = float(np.sum(res["clipped_mass"][last]) / dt_rec) if dt_rec > 0 else 0.0
     moved = res.get("moved_mass")
     m["mass_moved_rate_last_period"] = (float(np.sum(moved[last]) / dt_rec)

@@ -57,17 +57,19 @@ def test_full_tiny_nip_balances_mass_with_the_conserving_ceiling():
     assert any("moved" in msg for msg in m["solver_messages"])
 
 
-def test_last_period_budget_closes_while_filling():
+@pytest.mark.parametrize("extra_steps", [0.0, 0.4])
+def test_last_period_budget_closes_while_filling(extra_steps):
     """metrics.json's last-period rates close the discrete budget in − out = storage + clipped to round-off, also
     in a transient (1.5 periods from ρ_in: 7 % of the inflow stored); the storage once started from the window's
-    first step and missed one step (residual 1.4 % of the inflow here)."""
+    first step and missed one step (residual 1.4 % of the inflow here).  With an end 0.4 steps past a whole step
+    the run ends on a short step; the period means once weighted it as a whole one."""
     from fem.stage import _default_speed, run_settings, settings_from_scene, uniform_inlet
     from pipeline.scene import load_scene
     st = settings_from_scene(load_scene("scenes/tiny.yaml"))
     g = st.geometry
     geo = replace(g, z_in=g.z_gap - g.radius * math.sin(math.radians(45.0)))
-    st = replace(st, geometry=geo, mesh=replace(st.mesh, n_z=8), t_end=1.5 * st.period, ribbon_density_target=0.65,
-                 fields_every=0, n_x_out=5, n_angle_out=9)
+    st = replace(st, geometry=geo, mesh=replace(st.mesh, n_z=8), t_end=1.5 * st.period + extra_steps * st.flow.dt,
+                 ribbon_density_target=0.65, fields_every=0, n_x_out=5, n_angle_out=9)
     m = run_settings(st, uniform_inlet(_default_speed(st)))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
     stored, clipped = m["mass_storage_rate_last_period"], m["mass_clipped_rate_last_period"]
