@@ -282,12 +282,19 @@ def case_inlet_period_in_nip(quick: bool = False) -> list[dict]:
 
 def _periodic_run(quick: bool):
     """Periodic inlet u_z = U (1 + a sin(2πt/T_S − πx/w)), seals with μ = 0.4, marched past the transient and
-    recorded over two screw periods (shared by the period and the periodic mass-balance cases)."""
+    recorded over two screw periods (shared by the period and the periodic mass-balance cases).
+
+    The full domain runs at T_S/48: at T_S/24 its Newton cuts 0–11 steps a period and the stored mass scatters by
+    ±1–2.5 % of a period's inflow from period to period without settling (15 s measured); at T_S/48 no step is cut
+    and the storage per period decays geometrically, −3.8, −1.9, −0.59, −0.14, −0.03, −0.008 % (periods ending
+    3.75–10 s; docs/fem-flow.md, "Eleventh session")."""
     from fem.stage import _default_speed, periodic_inlet, run_settings
     key = ("periodic", quick)
     if key not in _CACHE:
         st = _base(quick, mu_seal=0.4)
         T = st.period
+        if not quick:
+            st = replace(st, flow=replace(st.flow, dt=T / 48))
         t_tr = 2.5 if quick else 4.0
         st = replace(st, t_end=t_tr + 2.0 * T + 1e-9, record_from=t_tr)
         U = _default_speed(st)
