@@ -183,7 +183,7 @@ def cmd_run(args) -> int:
 
 
 def collect_cases(stage: str, quick: bool) -> tuple[list[dict], list[str]]:
-    """Run the verification cases of ``stage``; returns (cases, modules that are not built yet)."""
+    """Run the verification cases of ``stage``; returns (cases, verify modules that were not found)."""
     cases, absent = [], []
     for modname in VERIFY[stage]:
         if not _module_exists(modname):
@@ -204,22 +204,23 @@ def cmd_verify(args) -> int:
         c, a = collect_cases(st, args.quick)
         cases += c
         absent += a
-    if not cases:
-        raise UsageError(f"no verification cases are built yet for {args.stage!r} (missing: {', '.join(absent)})")
     for a in absent:
-        _log(f"verify: {a} not built yet, its cases are not run")
-    passed = all(bool(c["passed"]) for c in cases)
+        _log(f"verify: FAIL: verification module {a} not found (listed in pipeline.cli.VERIFY)")
+    passed = not absent and all(bool(c["passed"]) for c in cases)
     if args.json:
         report = {"format": "rollcomp.verify", "version": 1, "stage": args.stage, "quick": bool(args.quick),
-                  "cases": cases, "passed": passed, "not_built": absent}
+                  "cases": cases, "passed": passed, "missing_modules": absent}
         print(json.dumps(report, indent=2, default=_json_default))
     else:
-        w = max(len(c["name"]) for c in cases)
+        w = max((len(c["name"]) for c in cases), default=0)
+        for a in absent:
+            print(f"FAIL  {a}: verification module not found")
         for c in cases:
             mark = "PASS" if c["passed"] else "FAIL"
             print(f"{mark}  {c['name']:<{w}}  {c['quantity']}: measured {c['measured']:.6g} {c['unit']}, "
                   f"expected {c['expected']:.6g}, rel. error {c['rel_error']:.2e} (tol {c['tolerance']:.1e})")
-        print(f"{sum(bool(c['passed']) for c in cases)} passed, {sum(not c['passed'] for c in cases)} failed")
+        print(f"{sum(bool(c['passed']) for c in cases)} passed, {sum(not c['passed'] for c in cases)} failed"
+              + (f", {len(absent)} verification modules not found" if absent else ""))
     return 0 if passed else 1
 
 

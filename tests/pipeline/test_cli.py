@@ -54,6 +54,22 @@ def test_verify_json_format(monkeypatch, capsys, tmp_path):
     assert [c["passed"] for c in rep["cases"]] == [True, False] and rep["passed"] is False
 
 
+def test_verify_missing_module_fails(monkeypatch, capsys, tmp_path):
+    """A verification module listed in VERIFY that cannot be found is a failure (exit 1), not a silent pass."""
+    mod = tmp_path / "fake_verify_ok.py"
+    mod.write_text("def run_cases(quick=False):\n"
+                   "    return [dict(name='a', quantity='q', unit='s', expected=1.0, measured=1.0, rel_error=0.0,\n"
+                   "                 tolerance=0.01, passed=True, parameters={})]\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setitem(cli.VERIFY, "cg", ("fake_verify_ok", "no_such_verify_module"))
+    assert cli.main(["verify", "cg", "--json"]) == 1
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["passed"] is False and rep["missing_modules"] == ["no_such_verify_module"]
+    monkeypatch.setitem(cli.VERIFY, "cg", ("no_such_verify_module",))
+    assert cli.main(["verify", "cg"]) == 1
+    assert "no_such_verify_module" in capsys.readouterr().out
+
+
 def test_console_script_installed():
     exe = Path(sys.executable).with_name("rollcomp")
     r = subprocess.run([str(exe), "check", TINY], capture_output=True, text=True)
