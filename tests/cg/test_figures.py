@@ -2,12 +2,9 @@
 from types import SimpleNamespace
 
 import numpy as np
-import pytest
-
 from cg_synth import make_dem_outputs
 from coarse_grain.stage import CGSettings, run_files
-
-fig = pytest.importorskip("pipeline.figures.cg")
+from pipeline.figures import cg as fig
 
 
 def test_cg_figures_from_stage_outputs(tmp_path):

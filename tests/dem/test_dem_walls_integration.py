@@ -3,11 +3,7 @@ its own plane) ends up rolling at 2/7 of the belt speed (impulse theory: v + ωR
 import math
 
 import numpy as np
-import pytest
-
-from dem import Callback, ContactModel, DemSetup, Material, MaterialTable, Particles, Simulation
-
-walls = pytest.importorskip("dem.walls")
+from dem import Callback, ContactModel, DemSetup, Material, MaterialTable, Particles, Simulation, walls
 
 
 def test_sphere_on_moving_belt_reaches_two_sevenths_of_belt_speed():

@@ -173,7 +173,6 @@ def test_vtu_and_particles_output(tmp_path):
     assert 'NumberOfPoints="2"' in text and 'Name="velocity"' in text
     import xml.etree.ElementTree as ET
     ET.fromstring(text)
-    pytest.importorskip("pipeline.contracts.particles")
     from pipeline.contracts.particles import read_particles
     x, r, v = _cloud(3)
     sim = Simulation(DemSetup(materials=_mats(), dt=2e-6, particles=Particles(x, r, 0, v), gravity=(0, 0, 0),

@@ -20,9 +20,8 @@ import pytest
 
 from dem import (Callback, ContactModel, DemSetup, Material, MaterialTable, Particles, Simulation, SimulationError,
                  TimeStepError)
+from dem import walls
 from dem.timestep import check_dt, rayleigh_time, time_scales
-
-walls = pytest.importorskip("dem.walls")
 
 CONTACT = ContactModel(rolling="cdt")          # the B050H scenes' contact model (one compiled kernel for all cases)
 
