@@ -42,6 +42,7 @@ import numpy as np
 from dem.engine import Callback, DemSetup, Particles, Simulation, SimulationError
 from dem.contact import ContactModel
 from dem.materials import Material, MaterialTable
+from pipeline.progress import StageProgress
 
 from .b050h import B050HGeometry, b050h_geometry, inside_device
 from .monitors import CrossingCounter, SteadyStateDetector
@@ -51,6 +52,7 @@ from .walls import DeviceWalls, build_device_walls
 __all__ = ["B050HRun", "materials_of", "PHASE_CODES"]
 
 PHASE_CODES = {"loading": 0, "transient": 1, "steady": 2, "gathering": 3}
+PHASE_LABELS = {"loading": "fill", "transient": "transient", "steady": "steady", "gathering": "gathering"}
 
 
 def materials_of(scene) -> MaterialTable:
@@ -214,6 +216,15 @@ class B050HRun:
         from dem.walls.motion import last_alignment  # noqa: PLC0415
         return last_alignment(t, *self._screw_theta(t))
 
+    def _expected_end(self, t, phase):
+        """The simulated time the run will end at, as far as it is known in ``phase`` (entered at ``t``): the
+        loading and transient budgets are upper bounds, the gathering end is exact."""
+        d = self.scene.dem
+        gather = d.gathering_periods * self.T_S
+        if phase == "loading":
+            return t + d.loading.max_time + d.steady.max_transient_time + gather
+        return t + d.steady.max_transient_time + gather
+
     # ---------------------------------------------------------------- run
     def run(self) -> dict:
         from pipeline.contracts.particles import ParticlesWriter  # noqa: PLC0415
@@ -243,22 +254,16 @@ class B050HRun:
         n_all_sum = 0
         n_plane_snaps = 0
         status, error = "ok", None
-        log_every = float(os.environ.get("ROLLCOMP_PROGRESS_EVERY", "30")) \
-            if os.environ.get("ROLLCOMP_PROGRESS", "").lower() == "log" else 0.0
-        next_log = wall0 + log_every
+        bar = StageProgress(self._expected_end(0.0, "loading"), stage="DEM", flag=self.progress)
         insert_per_out = int(math.ceil(d.loading.insertion_rate * self.out_dt))
         try:
             while True:
                 t_next = sim.t + self.out_dt
                 self._ov[:] = 0.0
-                sim.run(t_next, callbacks=cbs, progress=self.progress)
+                sim.run(t_next, callbacks=cbs, progress="off")   # the stage's one display is `bar`
                 self._overlap_cb(sim)
                 t = sim.t
-                now = time.perf_counter()
-                if log_every and now >= next_log:   # progress lines for logs (ROLLCOMP_PROGRESS=log)
-                    next_log = now + log_every
-                    self.log(f"dem[{sc.name}]: progress t = {t:.3f} s, phase {phase}, {sim.n} particles, "
-                             f"wall {now - wall0:.0f} s")
+                bar.update(t, PHASE_LABELS[phase], f"{sim.n} particles")
                 # --- exchange: outlet, leaks, top-up
                 out = sim.position[:, 2] > g.z_out
                 self._remove(sim, out)
@@ -315,6 +320,7 @@ class B050HRun:
                         detector = SteadyStateDetector(self.T_S, d.steady.window_periods * self.T_S,
                                                        d.steady.threshold, t)
                         self._event("transient", t, particles=sim.n)
+                        bar.set_total(self._expected_end(t, "transient"))
                 elif phase == "transient":
                     steady_reached = detector.add(t, rate)
                     if steady_reached or t - t_transient >= d.steady.max_transient_time - 0.5 * self.dt:
@@ -326,6 +332,7 @@ class B050HRun:
                         t_end = t_gather + d.gathering_periods * self.T_S
                         phase_origin = self._last_alignment(t)
                         self._event("gathering", t, until=t_end, phase_origin=phase_origin)
+                        bar.set_total(t_end)
                 elif phase == "gathering":
                     if t >= t_end - 1e-6 * self.out_dt:   # first output time at or after the end: CG needs the whole window
                         self._event("end", t)
@@ -338,6 +345,7 @@ class B050HRun:
             status, error = "failed", str(exc)
             self._event("failed", sim.t, cause=str(exc))
         finally:
+            bar.close(done=t_end is not None and sim.t >= t_end - 1e-6 * self.out_dt)   # reached its end
             writer.close()
             S = self.series
             extra = {k: np.asarray(v, float) for k, v in S.extra.items()}
