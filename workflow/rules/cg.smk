@@ -16,4 +16,4 @@ rule cg:
     benchmark:
         f"{R}/benchmarks/cg.tsv"
     shell:
-        f"NUMBA_NUM_THREADS={{threads}} ROLLCOMP_PROGRESS=log {ROLLCOMP} cg {SCENE_FILE} > {{log}} 2>&1"
+        logged(f"NUMBA_NUM_THREADS={{threads}} ROLLCOMP_PROGRESS=log {ROLLCOMP} cg {SCENE_FILE}")

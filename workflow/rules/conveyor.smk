@@ -49,9 +49,9 @@ rule conveyor_settle:
     benchmark:
         f"{RCONV}/{{cvariant}}/benchmarks/settle_RS{{crs}}.tsv"
     shell:
-        f"NUMBA_NUM_THREADS={{threads}} {_PY} -m dem.scenes.conveyor {_CONV_FILE} --settle-only "
-        f"--shaft-radius {{wildcards.crs}} --settled {{output}} --out $(dirname {{output}}) "
-        f"--threads {{threads}} {{params.args}} > {{log}} 2>&1"
+        logged(f"NUMBA_NUM_THREADS={{threads}} {_PY} -m dem.scenes.conveyor {_CONV_FILE} --settle-only "
+               f"--shaft-radius {{wildcards.crs}} --settled {{output}} --out $(dirname {{output}}) "
+               f"--threads {{threads}} {{params.args}}")
 
 
 rule conveyor_point:
@@ -69,9 +69,9 @@ rule conveyor_point:
     benchmark:
         f"{RCONV}/{{cvariant}}/benchmarks/RS{{crs}}_mu{{cmu}}_w{{crpm}}_f{{cfill}}.tsv"
     shell:
-        f"NUMBA_NUM_THREADS={{threads}} {_PY} -m dem.scenes.conveyor {_CONV_FILE} --settled {{input}} "
-        f"--shaft-radius {{wildcards.crs}} --mu-pc {{wildcards.cmu}} --omega-rpm {{wildcards.crpm}} "
-        f"--fill {{wildcards.cfill}} --out $(dirname {{output}}) --threads {{threads}} {{params.args}} > {{log}} 2>&1"
+        logged(f"NUMBA_NUM_THREADS={{threads}} {_PY} -m dem.scenes.conveyor {_CONV_FILE} --settled {{input}} "
+               f"--shaft-radius {{wildcards.crs}} --mu-pc {{wildcards.cmu}} --omega-rpm {{wildcards.crpm}} "
+               f"--fill {{wildcards.cfill}} --out $(dirname {{output}}) --threads {{threads}} {{params.args}}")
 
 
 rule conveyor_sweep:
@@ -87,7 +87,7 @@ rule conveyor_sweep:
     benchmark:
         f"{RCONV}/{{cvariant}}/benchmarks/sweep.tsv"
     shell:
-        f"{_PY} -m pipeline.figures.conveyor --out $(dirname {{output.sweep}}) {{input}} > {{log}} 2>&1"
+        logged(f"{_PY} -m pipeline.figures.conveyor --out $(dirname {{output.sweep}}) {{input}}")
 
 
 from pipeline.figures import CONVEYOR_FIGURES as _CONV_FIGS
@@ -105,8 +105,7 @@ rule conveyor_figures:
     log:
         f"{RCONV}/quick/logs/registry_figures.log",
     shell:
-        f"{_PY} -m pipeline.cli --results results figures {_CONV_FILE} --only {','.join(_CONV_FIG_NAMES)} "
-        f"> {{log}} 2>&1"
+        logged(f"{_PY} -m pipeline.cli --results results figures {_CONV_FILE} --only {','.join(_CONV_FIG_NAMES)}")
 
 
 rule conveyor_quick:

@@ -13,4 +13,4 @@ rule dem:
     benchmark:
         f"{R}/benchmarks/dem.tsv"
     shell:
-        f"NUMBA_NUM_THREADS={{threads}} ROLLCOMP_PROGRESS=log {ROLLCOMP} dem {SCENE_FILE} > {{log}} 2>&1"
+        logged(f"NUMBA_NUM_THREADS={{threads}} ROLLCOMP_PROGRESS=log {ROLLCOMP} dem {SCENE_FILE}")

@@ -22,4 +22,4 @@ rule fem:
     benchmark:
         f"{R}/benchmarks/fem.tsv"
     shell:
-        f"ROLLCOMP_PROGRESS=log {FEM_LAUNCH}{ROLLCOMP} fem {SCENE_FILE} > {{log}} 2>&1"
+        logged(f"ROLLCOMP_PROGRESS=log {FEM_LAUNCH}{ROLLCOMP} fem {SCENE_FILE}")

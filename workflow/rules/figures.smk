@@ -22,7 +22,7 @@ rule figure:
     benchmark:
         f"{R}/benchmarks/figures/{{fig}}.tsv"
     shell:
-        f"{ROLLCOMP} figures {SCENE_FILE} --only {{wildcards.fig}} > {{log}} 2>&1"
+        logged(f"{ROLLCOMP} figures {SCENE_FILE} --only {{wildcards.fig}}")
 
 
 rule figures:

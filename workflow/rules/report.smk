@@ -14,4 +14,4 @@ rule report:
     benchmark:
         f"{R}/benchmarks/report.tsv"
     shell:
-        f"{ROLLCOMP} report {SCENE_FILE} > {{log}} 2>&1"
+        logged(f"{ROLLCOMP} report {SCENE_FILE}")
