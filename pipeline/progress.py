@@ -74,8 +74,8 @@ class StageProgress:
     """The progress of one stage over simulated time ``[t0, total]`` (s).
 
     ``update(t, phase, info)`` after each chunk of simulation; ``set_total(total)`` when the stage learns its end
-    (a time beyond ``total`` raises the total, so the fraction never exceeds 1); ``close(done=True)`` at the end:
-    a finished stage shows 100 %. ``clock`` and ``stream`` are injectable (tests use a fake clock)."""
+    (a time beyond ``total`` raises the total, so the fraction never exceeds 1); ``above(write, text)`` for a log
+    line while the bar shows; ``close(done=True)`` at the end: a finished stage shows 100 %. ``clock`` and ``stream`` are injectable (tests use a fake clock)."""
 
     def __init__(self, total: float, *, t0: float = 0.0, stage: str = "DEM", flag=None, stream=None,
                  clock=time.monotonic, every: float | None = None, redraw: float = 0.2):
@@ -128,6 +128,16 @@ class StageProgress:
             if changed or now >= self._next_line:
                 self._next_line = now + self.every
                 self._line()
+
+    def above(self, write, text: str) -> None:
+        """``write(text)`` (a log line) without tearing the bar: the bar's line is cleared first, redrawn after."""
+        drawn = self.mode == "bar" and not self._closed and self._last_draw > -math.inf
+        if drawn:
+            self.stream.write("\r\x1b[K")
+            self.stream.flush()
+        write(text)
+        if drawn:
+            self._draw(self.clock())
 
     def close(self, done: bool = True) -> None:
         """End the display; ``done``: the stage finished, the bar shows 100 % (a stopped stage keeps its value)."""

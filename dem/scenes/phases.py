@@ -255,6 +255,8 @@ class B050HRun:
         n_plane_snaps = 0
         status, error = "ok", None
         bar = StageProgress(self._expected_end(0.0, "loading"), stage="DEM", flag=self.progress)
+        outer_log = self.log
+        self.log = lambda msg: bar.above(outer_log, msg)     # event lines above the bar, not through it
         insert_per_out = int(math.ceil(d.loading.insertion_rate * self.out_dt))
         try:
             while True:
@@ -346,6 +348,7 @@ class B050HRun:
             self._event("failed", sim.t, cause=str(exc))
         finally:
             bar.close(done=t_end is not None and sim.t >= t_end - 1e-6 * self.out_dt)   # reached its end
+            self.log = outer_log
             writer.close()
             S = self.series
             extra = {k: np.asarray(v, float) for k, v in S.extra.items()}

@@ -128,3 +128,13 @@ def test_under_a_pseudo_terminal_one_bar_reaches_100_percent(columns):
     assert "DEM gathering 100%" in last
     assert "Warning" not in text
     assert len(last.replace("\x1b[K", "")) < (columns or 80)
+
+
+def test_log_line_while_the_bar_shows_goes_above_it():
+    out, clock = io.StringIO(), Clock()
+    p = StageProgress(1.0, flag="bar", stream=out, clock=clock)
+    p.update(0.5, "fill")
+    p.above(lambda m: out.write(m + "\n"), "dem[tiny]: t = 0.5 s: transient")
+    p.close()
+    text = out.getvalue()
+    assert "\r\x1b[Kdem[tiny]: t = 0.5 s: transient\n\rDEM fill" in text and text.count("\n") == 2
