@@ -167,6 +167,9 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     With ``outdir`` and an ``inlet_id`` (a string naming the inlet: a hash of the inlet file, or the uniform speed),
     the state is checkpointed to ``outdir/checkpoint.npz`` at every screw period, and a run whose checkpoint fits
     (same fingerprint, not past the end) resumes from it: raising ``t_end``/``t_max`` continues a finished run."""
+    import time
+    wall0 = time.perf_counter()    # the stage's wall time: mesh, forms, march and outputs (the march alone is below)
+
     import dolfinx_solver  # noqa: F401
     from mpi4py import MPI
 
@@ -219,7 +222,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
 
     if resumed is not None and periodic(series, resumed)[0]:      # a finished march to the periodic state: done
         t_stop, state["periodic"] = resumed, resumed
-    bar = _Progress(st, t_stop, flow.t, progress)
+    bar = _Progress(st, t_stop, flow.t, progress if flow.comm.rank == 0 else "off")   # one display, not one per rank
 
     def on_period(fl, rec):
         if ck_path is not None:
@@ -233,6 +236,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     try:
         res = march(flow, probe, t_stop, st.record_from, callback=cb, series=series, period=st.period,
                     on_period=on_period)
+        bar.close(done=True)
     finally:
         bar.close()
     if ck_path is not None and (resumed is None or flow.t > resumed):   # the end state too: a later run continues it
@@ -249,6 +253,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     metrics["resumed_from_t_s"] = resumed
     metrics["checkpoint"] = ck_path.name if ck_path is not None else None
     metrics.update(extra_metrics or {})
+    metrics["wall_time_s"] = time.perf_counter() - wall0
     if outdir is not None:
         _write_outputs(st, probe, res, metrics, Path(outdir), scene_text, comm)
     res["probe_x"] = probe.x
@@ -412,38 +417,22 @@ def period_budget(times, mass_in, mass_out, mass_total, clipped, period: float, 
 
 
 class _Progress:
-    """Progress of the FEM march: a tqdm bar over simulated time on a terminal, a line per screw period with
-    ``ROLLCOMP_PROGRESS=log`` (the Snakemake rules), nothing otherwise (``pipeline.progress.progress_mode``)."""
+    """Progress of the FEM march on the stages' one display (``pipeline.progress.StageProgress``): a bar over
+    simulated time on a terminal, a line per screw period with ``ROLLCOMP_PROGRESS=log`` (the Snakemake rules)."""
 
     def __init__(self, st, t_end, t0, flag=None):
-        import time
-        from pipeline.progress import progress_mode
-        self.mode, self.t_end, self.t0, self.period = progress_mode(flag), t_end, t0, st.period
-        self.wall0, self.bar, self.last = time.perf_counter(), None, t0
-        if self.mode == "bar":
-            from tqdm import tqdm
-            self.bar = tqdm(total=float(t_end - t0), unit="s", desc="FEM",
-                            bar_format="{desc} {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} s "
-                                       "[{elapsed}<{remaining}] {postfix}")
+        from pipeline.progress import StageProgress
+        self.period = st.period
+        self.display = StageProgress(t_end, t0=t0, stage="FEM", flag=flag, every=0.0)
 
     def end_of_period(self, t, last):
-        import sys
-        import time
         stored = "first period" if last is None or last["storage_over_inflow"] is None else \
             f"stored {last['storage_over_inflow']:+.1%} of the inflow, clipped {last['clipped_over_inflow']:.1%}" + (
                 f", moved by the ceiling {last['moved_over_inflow']:.1%}" if last.get("moved_over_inflow") else "")
-        if self.bar is not None:
-            self.bar.update(t - self.last)
-            self.bar.set_postfix_str(stored, refresh=True)
-        elif self.mode == "log":
-            el = time.perf_counter() - self.wall0
-            print(f"FEM progress: t = {t:.4g}/{self.t_end:.4g} s (period {t / self.period:.0f}), {stored}, "
-                  f"elapsed {el:.0f} s", file=sys.stderr, flush=True)
-        self.last = t
+        self.display.update(t, f"period {t / self.period:.0f}", stored)
 
-    def close(self):
-        if self.bar is not None:
-            self.bar.close()
+    def close(self, done=False):
+        self.display.close(done=done)
 
 
 def _write_outputs(st, probe, res, metrics, outdir, scene_text, comm):
