@@ -155,7 +155,7 @@ def cmd_report(args) -> int:
 def cmd_run(args) -> int:
     scene = _load(args.scene)
     root = results_dir(scene, args.results)
-    done, missing = [], []
+    missing, n_figures = [], None
     for stage in STAGES:
         if not stage_available(stage):
             missing.append(stage)
@@ -164,21 +164,18 @@ def cmd_run(args) -> int:
             missing.append("cg (no DEM output)")
             continue
         _run_stage(stage, scene, root)
-        done.append(stage)
     if _module_exists("pipeline.figures"):
         from . import figures
 
-        made, skipped = figures.make_all(scene, root)
-        done.append(f"figures ({len(made)} made)")
+        made, _ = figures.make_all(scene, root)
+        n_figures = len(made)
     else:
         missing.append("figures")
     from .report import write_report
+    from .summary import run_summary
 
     report = write_report(scene, root)
-    print(f"scene {scene.name}: outputs in {root}/, report: {report}")
-    print("  ran: " + (", ".join(done) or "nothing"))
-    if missing:
-        print("  not built yet: " + ", ".join(missing))
+    print(run_summary(scene.name, root, report, n_figures, missing))   # the key numbers and where the report is
     return 0
 
 
@@ -329,11 +326,18 @@ def cmd_schema(args) -> int:
 
 
 # ------------------------------------------------------------------------------------------------ parser
+def _version() -> str:
+    from .provenance import package_version
+
+    return package_version()
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rollcomp", description="Roll-compaction simulation: screw-feeder DEM -> "
                                 "coarse graining -> FEniCSx Drucker-Prager Cap nip model.",
                                 epilog="Exit codes: 0 ok, 1 computation or verification failed, 2 bad input.")
     p.add_argument("--results", default="results", help="root folder of the outputs (default: results)")
+    p.add_argument("--version", action="version", version=f"rollcomp {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def scene_cmd(name, help_, func):
