@@ -118,8 +118,11 @@ class InletInterpolator:
     starting at 0 or any uniform offset), ``period`` T_S s, ``velocity`` (nt, ny, nx, 3) m/s,
     ``mass_density`` (nt, ny, nx) kg/m³, ``mask`` (nt, ny, nx) bool — e.g. ``InletFields``.
 
-    Time: t* = (t − t_ref) mod T_S; the field is linear in t* between the two neighbouring phase
-    snapshots (periodically wrapping from the last to the first). Space: Keys bicubic.
+    Time: t* = (t − t_ref) mod T_S. With a harmonic fit (``fields.harmonic``, coarse_grain/harmonic.py) the
+    node fields are the fit at t*: ρ(t*) and p(t*) from their coefficients, v = p/ρ where ρ reaches the fit's
+    mask density — defined at every time, so nothing is aliased. Without it the field is linear in t* between
+    the two neighbouring phase snapshots (periodically wrapping from the last to the first). Space: Keys
+    bicubic.
     ``outside``: ``"raise"`` (default) for points beyond the outer nodes, ``"clamp"`` projects them onto
     the node rectangle (constant extension).
     """
@@ -146,6 +149,23 @@ class InletInterpolator:
         if outside not in OUTSIDE:
             raise KeysError(f"outside={outside!r} is unknown; allowed: {', '.join(OUTSIDE)}")
         self.outside = outside
+        self.harmonic = getattr(fields, "harmonic", None)
+        self._cache = (None, None)
+
+    def _harmonic_nodes(self, t):
+        """(velocity (ny, nx, 3), mass density (ny, nx), mask (ny, nx)) of the harmonic fit at time t."""
+        if self._cache[0] == t:
+            return self._cache[1]
+        h = self.harmonic
+        b = h.basis((t - self.t0) % self.period)
+        rho = np.maximum(np.tensordot(b, h.mass_density, axes=(0, 0)), 0.0)
+        mom = np.tensordot(b, h.momentum_density, axes=(0, 0))
+        ok = (rho >= h.mask_density) & (rho > 0.0)
+        vel = np.zeros_like(mom)
+        np.divide(mom, rho[..., None], out=vel, where=ok[..., None])
+        out = (vel, rho, ok)
+        self._cache = (t, out)
+        return out
 
     def _time_weights(self, t):
         if not math.isfinite(t):
@@ -166,17 +186,24 @@ class InletInterpolator:
 
     def velocity(self, points_xy, t: float) -> np.ndarray:
         """Velocity (m, 3) m/s at points (m, 2) and time t (s)."""
+        if self.harmonic is not None:
+            return interp2d(self.x, self.y, self._harmonic_nodes(float(t))[0], points_xy, self.outside)
         return self._eval(self.velocity_data, points_xy, t)
 
     def mass_density(self, points_xy, t: float) -> np.ndarray:
         """Mass density (m,) kg/m³ at points (m, 2) and time t (s)."""
+        if self.harmonic is not None:
+            return interp2d(self.x, self.y, self._harmonic_nodes(float(t))[1], points_xy, self.outside)
         return self._eval(self.density_data, points_xy, t)
 
     def mask(self, points_xy, t: float) -> np.ndarray:
         """True where every grid node of the 4 × 4 stencil (and the ghost rule's nodes) is valid in both
         phase snapshots used at time t: there the interpolated velocity involves no masked zeros."""
-        k0, k1, a = self._time_weights(float(t))
-        ok = self.mask_data[k0] & (self.mask_data[k1] if a > 0 else True)
+        if self.harmonic is not None:
+            ok = self._harmonic_nodes(float(t))[2]
+        else:
+            k0, k1, a = self._time_weights(float(t))
+            ok = self.mask_data[k0] & (self.mask_data[k1] if a > 0 else True)
         bad = (~ok).astype(float)
         # a point is clean iff the stencil touches no bad node: interpolate the indicator with |weights|
         x0, hx, nx = _axis(self.x, "x"); y0, hy, ny = _axis(self.y, "y")

@@ -22,10 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from .diagnostics import cylindrical_profiles, dominant_period, plane_time_series, rotation_sign, throughput_deviation
-from .fields import MODES, coarse_grain
+from .fields import MODES, coarse_grain, velocity_from_densities
 from .grid import PlaneGrid, check_width
 from .kernels import KERNELS
-from .phase import RULES, phase_average
+from .harmonic import HarmonicError, benjamini_hochberg, harmonic_fit, linearised_velocity
+from .phase import RULES, bins_from_spacing, phase_average
 from .profiles import write_profiles
 
 __all__ = ["CGSettings", "SettingsError", "settings_from_scene", "run", "run_files", "run_dumps", "crossing_throughput",
@@ -34,6 +35,9 @@ __all__ = ["CGSettings", "SettingsError", "settings_from_scene", "run", "run_fil
 
 class SettingsError(ValueError):
     """A CG setting is out of range."""
+
+
+PHASE_METHODS = ("harmonic", "bins")
 
 
 @dataclass(frozen=True)
@@ -53,6 +57,11 @@ class CGSettings:
     n_periods: int = 5                       # N, eq. 3.11
     phase_bins: int | None = None            # default round(T_S/Δt)
     phase_rule: str = "linear"               # off-grid output times (coarse_grain.phase)
+    phase_method: str = "harmonic"          # "harmonic" (coarse_grain.harmonic) or "bins" (eq. 3.11)
+    harmonics: int = 2                       # K, harmonic method
+    trend: bool = False                      # linear drift term, harmonic method
+    significance: float = 0.05               # α of the first-harmonic test
+    blocks_per_period: int = 4               # jackknife blocks per T_S
     omega: float = 48 * 2 * math.pi / 60     # rad/s, ω_S
     rotation: str = "clockwise"              # seen with the flow coming towards the viewer
     chamber_width: float | None = 0.06       # m, w of eq. 3.10 (None: no side walls)
@@ -92,6 +101,12 @@ class CGSettings:
             raise SettingsError(f"cg setting mask_density={self.mask_density!r} must be ≥ 0 kg/m³")
         if not (isinstance(self.n_periods, int) and self.n_periods >= 1):
             raise SettingsError(f"cg setting n_periods={self.n_periods!r} must be an integer ≥ 1")
+        if self.phase_method not in PHASE_METHODS:
+            raise SettingsError(f"cg setting phase_method={self.phase_method!r}; allowed: {', '.join(PHASE_METHODS)}")
+        if not (isinstance(self.harmonics, int) and self.harmonics >= 1):
+            raise SettingsError(f"cg setting harmonics={self.harmonics!r} must be an integer ≥ 1")
+        if not (0 < self.significance < 0.5):
+            raise SettingsError(f"cg setting significance={self.significance!r} must be in (0, 0.5)")
         if self.profile_z[1] <= self.profile_z[0]:
             raise SettingsError(f"cg setting profile_z={self.profile_z!r} must be an increasing pair in m")
         check_width(self.grid(), self.width, self.chamber_width, self.max_radius)
@@ -112,6 +127,8 @@ def settings_from_scene(scene) -> CGSettings:
         width=float(cg.width_factor * part.radius), slab_thickness=getattr(cg, "slab_thickness", None),
         mask_density=float(cg.mask_threshold * part.density), n_periods=int(cg.n_periods),
         phase_bins=cg.phase_bins, phase_rule=getattr(cg, "phase_rule", "linear"),
+        phase_method=cg.phase_method, harmonics=int(cg.harmonics), trend=bool(cg.trend),
+        significance=float(cg.significance), blocks_per_period=int(cg.blocks_per_period),
         omega=float(dev.screw.omega), rotation=dev.screw.rotation,
         chamber_width=float(chamber.width) if chamber is not None else None,
         max_radius=float(part.r_max), particle_density=float(part.density),
@@ -124,12 +141,15 @@ def settings_from_scene(scene) -> CGSettings:
 def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | None = None,
                                 t_start: float | None = None):
     """CG every snapshot on the settings' grid and phase-average over N periods from ``t_start`` (default
-    ``t_ref``) with the phase measured from ``t_ref``: (InletFields, SnapshotFields, PhaseAveraged)."""
+    ``t_ref``) with the phase measured from ``t_ref``: (InletFields, SnapshotFields, PhaseAveraged or HarmonicFit of
+    the mass density). ``settings.phase_method`` picks the harmonic fit or eq. 3.11's bins."""
     from pipeline.contracts.inlet_fields import InletFields
 
     g = settings.grid()
     snaps = coarse_grain(g, snapshots, kernel=settings.kernel, width=settings.width, mode=settings.mode,
                          slab_thickness=settings.slab_thickness)
+    if settings.phase_method == "harmonic":
+        return _harmonic_inlet(settings, snaps, t_ref, t_start) + (None,)
     pa = phase_average(snaps.times, snaps.mass_density, snaps.momentum_density, period=settings.period,
                        threshold=settings.mask_density, n_bins=settings.phase_bins, n_periods=settings.n_periods,
                        t_ref=t_ref, t_start=t_start, rule=settings.phase_rule,
@@ -137,8 +157,61 @@ def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | 
     fields = InletFields(x=g.x, y=g.y, z_plane=g.z_plane, period=settings.period, phase_times=pa.phase_times,
                          mass_density=pa.mass_density, momentum_density=pa.momentum_density, velocity=pa.velocity,
                          mask=pa.mask, volume_fraction=pa.extra["volume_fraction"], count=pa.extra["count"],
-                         kernel=settings.kernel, width=settings.width, n_periods=pa.n_periods)
+                         kernel=settings.kernel, width=settings.width, n_periods=pa.n_periods, phase_method="bins")
     return fields, snaps, pa
+
+
+def _harmonic_inlet(settings: CGSettings, snaps, t_ref, t_start):
+    """The harmonic phase average of the snapshot fields over [t_start, t_start + N T_S): (InletFields, snaps);
+    the phase snapshots of the contract are the fit evaluated at round(T_S/Δt) (or ``phase_bins``) phases."""
+    from pipeline.contracts.inlet_fields import InletFields, InletHarmonics
+
+    T, N = settings.period, settings.n_periods
+    t = snaps.times
+    t_ref = float(t[0]) if t_ref is None else float(t_ref)
+    t0 = t_ref if t_start is None else float(t_start)
+    eps = 1e-9 * T
+    sel = np.flatnonzero((t >= t0 - eps) & (t < t0 + N * T - eps))
+    dt = float(np.median(np.diff(t))) if t.size > 1 else T
+    if sel.size == 0 or t[sel[-1]] + dt < t0 + N * T - 1e-6 * T:
+        raise SettingsError(f"cg: n_periods = {N} needs {N * T:.6g} s of plane snapshots from t = {t0:.6g} s; the "
+                            f"record ends at {t[-1]:.6g} s")
+    ts = t[sel]
+    kw = dict(omega=settings.omega, order=settings.harmonics, t_ref=t_ref, trend=settings.trend,
+              blocks_per_period=settings.blocks_per_period, min_periods=min(2.0, float(N)))
+    try:
+        f_rho = harmonic_fit(ts, snaps.mass_density[sel], **kw)
+        f_p = harmonic_fit(ts, snaps.momentum_density[sel], **kw)
+        f_nu = harmonic_fit(ts, snaps.volume_fraction[sel], **kw)
+        f_n = harmonic_fit(ts, snaps.count[sel].astype(float), **kw)
+        gv, valid0 = linearised_velocity(ts, snaps.mass_density[sel], snaps.momentum_density[sel], f_rho.coef[0],
+                                         f_p.coef[0], settings.mask_density)
+        f_v = harmonic_fit(ts, gv, **kw)
+    except HarmonicError as exc:
+        raise SettingsError(f"cg harmonic phase average: {exc}") from exc
+    pv = f_v.p_value(1)
+    pv = np.where(valid0[..., None], pv, 1.0)
+    resolved = np.stack([benjamini_hochberg(pv[..., c], settings.significance, valid0) for c in range(3)], axis=-1)
+    nb = settings.phase_bins or bins_from_spacing(ts, T)
+    phases = np.arange(nb) * (T / nb)
+    rho = np.maximum(f_rho.evaluate(phases + t_ref), 0.0)
+    mom = f_p.evaluate(phases + t_ref)
+    vel, mask = velocity_from_densities(rho, mom, settings.mask_density)
+    harmonic = InletHarmonics(
+        order=settings.harmonics, omega=settings.omega, n_blocks=f_rho.n_blocks, alpha=settings.significance,
+        mask_density=settings.mask_density, mass_density=f_rho.periodic_coef(), momentum_density=f_p.periodic_coef(),
+        volume_fraction=f_nu.periodic_coef(), count=f_n.periodic_coef(),
+        velocity=np.where(valid0[None, ..., None], f_v.periodic_coef(), 0.0),
+        mass_density_stderr=f_rho.stderr()[: 2 * settings.harmonics + 1],
+        momentum_density_stderr=f_p.stderr()[: 2 * settings.harmonics + 1],
+        velocity_stderr=f_v.stderr()[: 2 * settings.harmonics + 1], velocity_p_value=pv, velocity_resolved=resolved)
+    g = settings.grid()
+    fields = InletFields(x=g.x, y=g.y, z_plane=g.z_plane, period=T, phase_times=phases, mass_density=rho,
+                         momentum_density=mom, velocity=vel, mask=mask,
+                         volume_fraction=np.maximum(f_nu.evaluate(phases + t_ref), 0.0),
+                         count=np.maximum(f_n.evaluate(phases + t_ref), 0.0), kernel=settings.kernel,
+                         width=settings.width, n_periods=int(N), phase_method="harmonic", harmonic=harmonic)
+    return fields, snaps
 
 
 def _window(settings, plane_times, thr):
@@ -273,7 +346,7 @@ def _run_core(settings: CGSettings, outdir, src, thr, scene_text: str) -> dict:
         if not (math.isfinite(origin) and origin <= t_ref + eps):
             raise SettingsError(f"throughput.h5: phase_origin = {origin!r} s must be finite and <= the window start "
                                 f"{t_ref:.6g} s")
-    fields, snaps, pa = inlet_fields_from_snapshots(settings, src.plane(t_ref - eps, t_end - eps), t_ref=origin,
+    fields, snaps, _ = inlet_fields_from_snapshots(settings, src.plane(t_ref - eps, t_end - eps), t_ref=origin,
                                                     t_start=t_ref)
     metrics["phase_origin"] = origin
     write_inlet_fields(outdir / "inlet_fields.h5", fields, scene_text)
@@ -286,7 +359,8 @@ def _run_core(settings: CGSettings, outdir, src, thr, scene_text: str) -> dict:
                   "rotation": settings.rotation, "rotation_sign": rotation_sign(settings.rotation),
                   "flux_cg": float(flux_t.mean())}
     metrics.update({"series": series, "n_snapshots": int(snaps.times.size), "t_ref": t_ref, "t_end": t_end,
-                    "phase_bins": int(pa.phase_times.size), "n_periods": pa.n_periods,
+                    "phase_bins": int(fields.phase_times.size), "n_periods": fields.n_periods,
+                    "phase_method": fields.phase_method,
                     "valid_fraction": float(fields.mask.mean()), "flux_cg_kg_s": float(flux_t.mean())})
 
     if thr is not None:

@@ -339,6 +339,19 @@ class CgSettings(_Model):
     phase_rule: Literal["linear", "nearest"] = F("linear", doc="How an output time off the phase grid is "
                                                                "assigned: linear weights to the two neighbouring "
                                                                "phase bins, or the nearest bin.")
+    phase_method: Literal["harmonic", "bins"] = F("harmonic", doc="Phase average: a least-squares fit of the "
+                                                                   "mean and the first `harmonics` harmonics of "
+                                                                   "the screw frequency to every snapshot "
+                                                                   "(coarse_grain/harmonic.py), or eq. 3.11's "
+                                                                   "phase bins.")
+    harmonics: int = F(2, doc="Harmonics K of the screw frequency in the harmonic phase average; must stay below "
+                              "the Nyquist limit T_S/(2 dem.output_interval).", ge=1, le=50)
+    trend: bool = F(False, doc="Fit a linear drift over the window with the harmonics (harmonic method).")
+    significance: float = F(0.05, doc="Level α of the test of the first harmonic: 'resolved' where its p-value "
+                                      "is below α (node maps: false-discovery rate α).", gt=0, lt=0.5)
+    blocks_per_period: int = F(4, doc="Jackknife blocks per screw period for the harmonic fit's standard errors "
+                                      "(each block must be much longer than the snapshots' correlation time).",
+                               ge=2, le=100)
     slab_thickness: float | None = F(None, unit="m", doc="Slab thickness in `slab` mode; default 2Δ.", gt=0,
                                      le=0.1)
     profile_slice: float = F(0.002, unit="m", doc="Axial slice width of the cylindrical profiles along z "
@@ -433,6 +446,16 @@ class Scene(_Model):
     # --- cross-field checks -------------------------------------------------------------------------
     def cross_field_problems(self) -> list[tuple[str, Any, str]]:
         p: list[tuple[str, Any, str]] = []
+        if self.cg.phase_method == "harmonic":
+            if self.cg.n_periods < 2:
+                p.append(("cg.n_periods", self.cg.n_periods, "the harmonic phase average needs a window of at "
+                          "least 2 screw periods (or set cg.phase_method: bins)"))
+            t_s = 2 * math.pi / self.device.screw.omega
+            k_max = math.ceil(t_s / (2 * self.dem.output_interval)) - 1
+            if self.cg.harmonics > k_max:
+                p.append(("cg.harmonics", self.cg.harmonics, f"must be <= {k_max}: the Nyquist limit "
+                          f"T_S/(2 dem.output_interval) = {t_s / (2 * self.dem.output_interval):.4g} of the "
+                          f"snapshot spacing"))
         if self.fem.max_periods is not None and self.fem.max_periods < self.fem.n_periods:
             p.append(("fem.max_periods", self.fem.max_periods,
                       f"must be at least fem.n_periods = {self.fem.n_periods} (the least simulated periods)"))

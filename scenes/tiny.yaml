@@ -9,8 +9,8 @@ description: >
   passes the time-step guard (0.2 t_Rayleigh = 7.9e-5 s for r_min = 1.8 mm); (4) a fast screw (192 rpm, T_S = 0.3125 s) so that
   a screw period costs 5000 steps, with the rolls at 40 rpm (roll surface speed / flight-tip speed 0.36 as in
   the thesis) and a DEM gap of 4 r_P (8 mm) as Table 3.2's 3.6 mm for r_P = 0.9 mm; (5) geometric pre-fill and a 0.1 s
-  settling instead of pouring; (6) a short steady-state window (0.5 T_S) with a loose threshold (0.25) and one
-  gathering period; (7) max_overlap 0.3: these soft particles, pushed by a kinematic screw at 192 rpm, reach
+  settling instead of pouring; (6) a short steady-state window (0.5 T_S) with a loose threshold (0.25) and two
+  gathering periods (the least the harmonic phase average takes); (7) max_overlap 0.3: these soft particles, pushed by a kinematic screw at 192 rpm, reach
   pair overlaps of about 0.1-0.15 r (measured; see metrics.json max_overlap_pp_frac). The roll axes sit at z4 = 7.4 cm so that the rolls meet the 5 cm chamber at z2 = 4.5 cm,
   after the 0.5 cm narrowing to the roll width (docs/geometry.md).
 seed: 7
@@ -32,13 +32,13 @@ dem:
   max_overlap: 0.3
   output_interval: 0.01
   full_snapshot_interval: 0.1
-  gathering_periods: 1
+  gathering_periods: 2   # the harmonic phase average needs >= 2 screw periods
   loading: {mode: prefill, target_particles: 3000, max_time: 0.1}
   steady: {threshold: 0.25, window_periods: 0.5, max_transient_time: 1.0}
 cg:
   grid: {size: 0.03, nx: 11, ny: 9}
   width_factor: 2.5
-  n_periods: 1
+  n_periods: 2
 fem:
   mesh: {size: 0.004, refinement: 0.5}
   steps_per_period: 24   # the staggered FEM step is unstable at T_S/12 (docs/fem-flow.md)
