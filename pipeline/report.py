@@ -122,6 +122,8 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
         wt = m.get("wall_time_s", m.get("wall_time_march_s"))
         if wt is not None:
             lines.append(f"| wall time, {stage} | {_fmt(wt)} | s |")
+        if "wall_time_s" in m and "wall_time_march_s" in m:    # the part of it spent marching (after mesh, forms)
+            lines.append(f"| wall time, {stage} time march | {_fmt(m['wall_time_march_s'])} | s |")
     missing_stages = [s for s in ("dem", "cg", "fem") if s not in metrics]
     if missing_stages:
         lines += ["", f"Stages without results: {', '.join(missing_stages)}."]
@@ -158,41 +160,11 @@ def _atomic_write(path: Path, text: str) -> None:
 
 
 def _to_html(md: str, title: str) -> str:
-    """A small Markdown subset (headings, tables, images, lists, code blocks) to standalone HTML."""
-    out, in_code, in_table = [], False, False
-    for line in md.splitlines():
-        if line.startswith("```"):
-            out.append("</pre>" if in_code else "<pre>")
-            in_code = not in_code
-            continue
-        if in_code:
-            out.append(html.escape(line))
-            continue
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if set("".join(cells)) <= set("-"):
-                continue
-            if not in_table:
-                out.append("<table>")
-                in_table = True
-            out.append("<tr>" + "".join(f"<td>{html.escape(c).replace('`', '')}</td>" for c in cells) + "</tr>")
-            continue
-        if in_table:
-            out.append("</table>")
-            in_table = False
-        if line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{level}>{html.escape(line[level:].strip())}</h{level}>")
-        elif line.startswith("!["):
-            alt, src = line[2:].split("](")
-            out.append(f'<p><img src="{html.escape(src.rstrip(")"))}" alt="{html.escape(alt)}" width="720"></p>')
-        elif line.startswith("- "):
-            out.append(f"<li>{html.escape(line[2:])}</li>")
-        elif line.strip():
-            out.append(f"<p>{html.escape(line)}</p>")
-    if in_table:
-        out.append("</table>")
+    """The report's Markdown as standalone HTML (markdown-it-py, CommonMark with tables; raw HTML is escaped)."""
+    from markdown_it import MarkdownIt
+
+    body = MarkdownIt("commonmark", {"html": False}).enable("table").render(md)
     return ("<!doctype html><html><head><meta charset='utf-8'><title>rollcomp: " + html.escape(title) +
-            "</title><style>body{font-family:sans-serif;max-width:60em;margin:auto}td{border:1px solid #ccc;"
-            "padding:2px 6px}table{border-collapse:collapse}</style></head><body>\n" + "\n".join(out) +
-            "\n</body></html>\n")
+            "</title><style>body{font-family:sans-serif;max-width:60em;margin:auto}td,th{border:1px solid #ccc;"
+            "padding:2px 6px}table{border-collapse:collapse}img{max-width:100%}</style></head><body>\n" + body +
+            "</body></html>\n")
