@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 __all__ = ["plot_inlet_vz_phases", "plot_outlet_two_times", "plot_ribbon_maps", "plot_period_budget", "fig3_13",
            "fig3_14", "fig3_15", "fem_periods"]
@@ -83,7 +84,7 @@ def plot_outlet_two_times(out, *, x, roll_angle, times, t_pick, velocity_z_mid, 
 def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, caption=""):
     """Fig. 3.15: ribbon maps of a) relative density and b) contact pressure at the minimum gap over width and time,
     with the A and B lines, and their traces."""
-    fig = Figure(figsize=(12, 8))
+    fig = Figure(figsize=(12, 8), layout="constrained")     # the upper x labels clear the lower titles
     axs = fig.subplots(2, 2, gridspec_kw={"width_ratios": [2.2, 1]})
     X, T = np.meshgrid(np.asarray(x) * CM, np.asarray(times))
     for r, (data, lab, sc) in enumerate(((density_gap, "relative density [-]", 1.0),
@@ -133,6 +134,7 @@ def plot_period_budget(out, *, budget, tolerance=0.01, caption=""):
     a3.plot(k, MPA * val("peak_pressure_Pa"), "s--", color="C3")
     a3.set_ylabel("mean peak pressure [MPa]", color="C3")
     a2.set_xlabel("screw period k")
+    a2.xaxis.set_major_locator(MaxNLocator(integer=True))    # k is a count: ticks 1, 2, 3, not 1.25
     a2.set_title("b) ribbon density and peak roll pressure", fontsize=9)
     fig.subplots_adjust(right=0.72, hspace=0.3)
     if caption:
