@@ -1,4 +1,4 @@
-"""FEM stage: scene + inlet fields -> nip.h5, fields (VTX), metrics.json.
+"""FEM stage: scene + inlet fields -> nip.h5, fields (velocity.bp VTX; density and pressure fields.xdmf), metrics.json.
 
 ``run(scene, outdir, inlet=None) -> metrics``: ``inlet`` is the path of ``inlet_fields.h5`` (CG stage) or None for a
 uniform inlet (``effects.fem.inlet: uniform``).  The numerical core takes a :class:`FEMSettings` record; the only
@@ -43,7 +43,7 @@ class FEMSettings:
     uniform_velocity: float | None = None  # m/s, uniform inlet speed (None: from ribbon_density_target)
     ribbon_density_target: float = 0.6   # ribbon density the default uniform inlet speed aims at (mass balance)
     trace_offset: float = 0.005          # m, A and B from the seals
-    fields_every: int = 6                # write the VTX fields every n steps (0: only the last)
+    fields_every: int = 6                # write the field files every n steps (0: only the last)
     alpha: float = 0.01                  # DPC transition parameter α (eq. 3.4, 3.5)
     notes: tuple = ()                    # adaptor notes (e.g. a clipped regularisation), copied to metrics.json
 
@@ -263,13 +263,8 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
 
 
 def _open_writers(flow, outdir):
-    from dolfinx.io import VTXWriter
-    outdir = Path(outdir)
-    if flow.comm.rank == 0:
-        outdir.mkdir(parents=True, exist_ok=True)
-    flow.comm.barrier()
-    return [VTXWriter(flow.comm, str(outdir / "velocity.bp"), [flow.u], engine="BP4"),
-            VTXWriter(flow.comm, str(outdir / "density.bp"), [flow.rho], engine="BP4")]
+    from fem.flow.field_files import FieldFiles   # velocity.bp (VTX); density and pressure in fields.xdmf
+    return [FieldFiles(flow, outdir)]
 
 
 def periodic_stats(t, y, period):

@@ -1,0 +1,70 @@
+"""The FEM's field files for ParaView, one time step per write:
+
+* ``velocity.bp`` — the velocity u (m/s) in its own space (Lagrange of degree ``fem.degree_u``), VTX (ADIOS2 BP4):
+  XDMF holds only fields of the mesh's degree, VTX holds any;
+* ``fields.xdmf`` (+ ``fields.h5``) — the P1 fields: ``relative_density`` ρ (-) and ``pressure`` (Pa), the mean
+  compressive stress p = −tr σ(u)/3 of the DPC material, a lumped L2 projection onto P1 (the same projection as
+  the roll contact pressure of :mod:`fem.flow.outputs`).
+
+Collective: every rank calls :meth:`FieldFiles.write` and :meth:`FieldFiles.close`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["FieldFiles", "FIELD_FILES"]
+
+#: what the FEM writes into its output folder (the data contract's list)
+FIELD_FILES = ("velocity.bp", "fields.xdmf", "fields.h5")
+
+
+class FieldFiles:
+    def __init__(self, flow, outdir):
+        import dolfinx
+        import dolfinx.fem.petsc  # noqa: F401
+        import ufl
+        from dolfinx.io import VTXWriter, XDMFFile
+
+        outdir = Path(outdir)
+        if flow.comm.rank == 0:
+            outdir.mkdir(parents=True, exist_ok=True)
+        flow.comm.barrier()
+        self.flow = flow
+        Q = flow.Q
+        w = ufl.TestFunction(Q)
+        self._lump = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(w * flow.dx))
+        self._lump.ghostUpdate(addv=_add(), mode=_rev())
+        self.pressure = dolfinx.fem.Function(Q, name="pressure")
+        self._p_form = dolfinx.fem.form(-ufl.tr(flow.sigma(flow.u)) / 3 * w * flow.dx)
+        self.vtx = VTXWriter(flow.comm, str(outdir / "velocity.bp"), [flow.u], engine="BP4")
+        self.xdmf = XDMFFile(flow.comm, str(outdir / "fields.xdmf"), "w")
+        self.xdmf.write_mesh(flow.mesh)
+
+    def _project_pressure(self):
+        import dolfinx.fem.petsc
+        b = dolfinx.fem.petsc.assemble_vector(self._p_form)
+        b.ghostUpdate(addv=_add(), mode=_rev())
+        self.pressure.x.petsc_vec.pointwiseDivide(b, self._lump)
+        self.pressure.x.scatter_forward()
+        b.destroy()
+
+    def write(self, t: float) -> None:
+        self.vtx.write(t)
+        self._project_pressure()
+        self.xdmf.write_function(self.flow.rho, t)
+        self.xdmf.write_function(self.pressure, t)
+
+    def close(self) -> None:
+        self.vtx.close()
+        self.xdmf.close()
+        self._lump.destroy()
+
+
+def _add():
+    from petsc4py import PETSc
+    return PETSc.InsertMode.ADD
+
+
+def _rev():
+    from petsc4py import PETSc
+    return PETSc.ScatterMode.REVERSE
