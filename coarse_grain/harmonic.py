@@ -39,7 +39,7 @@ import numpy as np
 from scipy import stats
 
 __all__ = ["HarmonicError", "HarmonicFit", "harmonic_fit", "design_matrix", "nyquist_order", "cross_validate_order",
-           "linearised_velocity", "benjamini_hochberg", "MIN_PERIODS"]
+           "linearised_velocity", "benjamini_hochberg", "jackknife_stderr", "MIN_PERIODS"]
 
 #: shortest window the fit accepts, in screw periods
 MIN_PERIODS = 2.0
@@ -81,6 +81,7 @@ class HarmonicFit:
     cov: np.ndarray
     n_blocks: int         # B, jackknife blocks (ν = B − 1)
     n_samples: int        # snapshots fitted
+    replicates: np.ndarray | None = None   # (B, p, *shape) delete-one-block fits
 
     @property
     def period(self) -> float:
@@ -207,7 +208,19 @@ def harmonic_fit(times, values, *, omega: float, order: int, t_ref: float = 0.0,
     d = reps - reps.mean(axis=0)
     cov = (B - 1) / B * np.einsum("jas,jbs->abs", d, d)
     return HarmonicFit(float(omega), float(t_ref), int(order), t_mid, beta.reshape((p,) + shape),
-                       cov.reshape((p, p) + shape), B, int(t.size))
+                       cov.reshape((p, p) + shape), B, int(t.size), reps.reshape((B, p) + shape))
+
+
+def jackknife_stderr(full, replicates, wrap: bool = False) -> np.ndarray:
+    """Jackknife standard error of a derived quantity θ: √((B − 1)/B Σ (θ_(−j) − θ̄)²) from its value on the full
+    fit and on the B delete-one-block fits (leading axis); ``wrap``: θ is an angle (differences taken mod 2π)."""
+    rep = np.asarray(replicates, float)
+    d = rep - np.asarray(full, float)
+    if wrap:
+        d = np.angle(np.exp(1j * d))
+    d = d - d.mean(axis=0)
+    B = rep.shape[0]
+    return np.sqrt((B - 1) / B * np.sum(d * d, axis=0))
 
 
 def linearised_velocity(times, mass_density, momentum_density, mean_density, mean_momentum, threshold: float):

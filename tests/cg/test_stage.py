@@ -129,3 +129,21 @@ def test_scene_t_start_reaches_the_settings():
     assert settings_from_scene(parse_scene(raw)).t_start is None
     raw.setdefault("cg", {})["t_start"] = 0.75
     assert settings_from_scene(parse_scene(raw)).t_start == pytest.approx(0.75)
+
+
+def test_screw_signal_at_the_known_frequency(stage_out):
+    """The rotating sector: v_x and v_y resolved at ω_S with v_y leading by a quarter period (v_x peaks π/2 later);
+    v_z and the throughput constant (v_z: a sampling artefact of the deterministic sector only)."""
+    out, m, _ = stage_out
+    s = m["screw_signal"]
+    for k in range(3):
+        assert s["v_x"][k]["resolved"] and s["v_y"][k]["resolved"]
+        assert s["v_z"][k]["amplitude"] < 0.01 * s["v_x"][k]["amplitude"]   # sampling artefact only
+        assert s["phase_lag_vx_minus_vy_rad"][k] == pytest.approx(math.pi / 2, abs=0.1)
+        assert s["v_x"][k]["stable"]
+        assert not s["throughput"][k]["resolved"]
+    p = read_profiles(out / "profiles.h5")["screw_signal"]
+    assert p["coef"].shape == (3, 3, 5) and p["p_value"].shape == (3, 3)
+    h = m["inlet_harmonic"]
+    assert h["order"] == 2 and 0 <= h["v_z_resolved_fraction"] <= 1
+    assert h["cross_validation"]["orders"][0] == 0
