@@ -104,6 +104,10 @@ def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
     metrics.setdefault("wall_time_s", time.perf_counter() - t0)
     if not (out / "metrics.json").exists():  # every stage leaves its metrics (the workflow and report read them)
         _write_json(out / "metrics.json", {k: v for k, v in metrics.items() if not k.startswith("_")})
+    if stage == "dem" and (out / "particles.h5").exists():   # the particles for ParaView: dem/paraview/particles.pvd
+        from .paraview import particles_to_paraview
+
+        particles_to_paraview(out / "particles.h5", out / "paraview")
     _log(f"{stage}: done in {metrics['wall_time_s']:.1f} s -> {out}")
     return metrics
 
