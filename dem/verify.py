@@ -23,11 +23,14 @@ import math
 import numpy as np
 from scipy import integrate
 
+from pipeline.verification import Case, Catalogue
+
 from .contact import ContactModel
 from .engine import Callback, DemSetup, Particles, Periodic, Simulation
 from .materials import Material, MaterialTable
 
-__all__ = ["run_cases", "hertz_theory", "hertz_case", "restitution_case", "oblique_case", "rolling_cdt_case",
+__all__ = ["run_cases", "CATALOGUE", "hertz_theory", "hertz_case", "restitution_case", "oblique_case",
+           "rolling_cdt_case",
            "periodic_momentum_case", "oblique_sticking_case", "CHUNG_OOI", "OBLIQUE_ANGLES", "STICKING_ANGLES",
            "RESTITUTIONS"]
 
@@ -49,7 +52,30 @@ STICKING_ANGLES = (5.0, 10.0, 20.0, 30.0)   # tan θ < 3.5 μ (1 + e), i.e. θ <
 ALUMINA = dict(youngs=3.8e11, poisson=0.23, density=4000.0, radius=2.5e-3, speed=3.9, mu=0.092, e=0.98)
 
 
+def _catalogue():
+    hz = [Case(n, q, 0.01, f"Hertz impact, closed form (Chung & Ooi 2011, test {1 if p['kind'] == 'sphere' else 2})")
+          for n, p in CHUNG_OOI.items() for q in ("max_overlap", "max_force", "contact_time")]
+    rs = [Case(f"restitution_e{round(100 * e):03d}", "restitution", 0.005, "the input restitution coefficient e "
+               "(normal impact on a plane)") for e in RESTITUTIONS]
+    ob = [Case(f"oblique_alumina_{round(a):d}", q, 0.02, "rigid-body impulse theory, gross sliding (Chung & Ooi "
+               "2011, test 4)") for a in OBLIQUE_ANGLES for q in ("tangential_restitution", "rebound_spin")]
+    st = [Case(f"oblique_alumina_{round(a):d}", q, 0.01, "Hertz-Mindlin integrated independently (RK4, "
+               "dem/oblique_reference.py), sticking regime (Chung & Ooi 2011, test 4)")
+          for a in STICKING_ANGLES for q in ("tangential_restitution", "rebound_spin")]
+    return Catalogue(__name__, hz + rs + ob + st + [
+        Case("rolling_cdt_deceleration", "deceleration", 0.02, "rolling sphere with CDT rolling friction: "
+             "deceleration (5/7) mu_r g"),
+        Case("periodic_momentum", "momentum_drift", 1e-12, "momentum conservation across the periodic boundary "
+             "(absolute, relative to sum m|v|)"),
+        Case("periodic_momentum", "particles_lost", 0.0, "no particle lost across the periodic boundary (absolute)"),
+    ])
+
+
+CATALOGUE = _catalogue()
+
+
 def _case(name, quantity, unit, expected, measured, tol, params, absolute=False):
+    CATALOGUE.check(name, quantity, tol)
     rel = abs(measured - expected) if absolute else abs(measured - expected) / abs(expected)
     return {"name": name, "quantity": quantity, "unit": unit, "expected": float(expected),
             "measured": float(measured), "rel_error": float(rel), "tolerance": float(tol),

@@ -26,12 +26,15 @@ import math
 
 import numpy as np
 
+from pipeline.verification import Case, Catalogue
+
 from .contact import ContactModel, make_pair_kernel
 from .contact import normal_elastoplastic as ep
 from .engine import Callback, DemSetup, Particles, Simulation
 from .materials import Material
 
-__all__ = ["run_cases", "path_cases", "damping_case", "restitution_case", "equilibrium_case", "uniaxial_cases",
+__all__ = ["run_cases", "CATALOGUE",
+           "path_cases", "damping_case", "restitution_case", "equilibrium_case", "uniaxial_cases",
            "eq41", "eq56", "PATH_PARAMS", "EQUILIBRIUM_REGIMES"]
 
 # pair parameters of the path cases: MCC-like ratios of thesis Table 4.5 (k̂_p = 0.0492, φ = 0.137) with
@@ -45,7 +48,34 @@ EQUILIBRIUM_REGIMES = {
 }
 
 
+def _catalogue():
+    out = []
+    for regime in ("plastic", "hard_core"):
+        out += [Case(f"cohesion_path_{regime}", "max_force_deviation", 1e-12, "eq. 4.1 branch by branch (k_e eq. 4.3, "
+                     "delta*_max eq. 4.2), absolute, relative to k_p delta_max"),
+                Case(f"cohesion_path_{regime}", "branch_point_force_deviation", 1e-12, "eq. 4.1 at the branch points "
+                     "(absolute, relative to k_p delta_max)"),
+                Case(f"cohesion_delta0_{regime}", "delta0", 1e-9, "delta_0 = (1 - k_p/k_e) delta_max (eq. 5.2)"),
+                Case(f"cohesion_max_attraction_{regime}", "delta_min", 1e-9, "delta_min = (k_e - k_p) delta_max / "
+                     "(k_e + k_c)"),
+                Case(f"cohesion_max_attraction_{regime}", "max_attraction", 1e-9, "-k_c delta_min")]
+    out += [Case("cohesion_damping", "damping_force", 1e-12, "-gamma v_n, gamma = -2 beta sqrt(m* k_p)"),
+            Case("cohesion_restitution_linear", "restitution", 0.005, "the input restitution (linear spring-dashpot: "
+                 "k_e^max = k_p, k_c = 0)")]
+    out += [Case(f"cohesion_equilibrium_{regime}", "equilibrium_overlap", 0.01, "eq. 5.6 (pressed pair released, "
+                 "carried across neighbour-list rebuilds)") for regime in EQUILIBRIUM_REGIMES]
+    out += [Case("cohesion_uniaxial_plastic_set", "plastic_set", 1.0, "eq. 4.11 estimate (reported; passes on the "
+                 "sanity bound 0 < plastic set < delta_max)"),
+            Case("cohesion_uniaxial_unloading_slope", "slope_ratio_unloading_loading", 1.0, "eq. 4.12 estimate "
+                 "(reported; passes on the sanity bound: unloading steeper than loading)")]
+    return Catalogue(__name__, out)
+
+
+CATALOGUE = _catalogue()
+
+
 def _case(name, quantity, unit, expected, measured, tol, params, absolute=False):
+    CATALOGUE.check(name, quantity, tol)
     rel = abs(measured - expected) if absolute else abs(measured - expected) / abs(expected)
     return {"name": name, "quantity": quantity, "unit": unit, "expected": float(expected),
             "measured": float(measured), "rel_error": float(rel), "tolerance": float(tol),

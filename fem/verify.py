@@ -12,15 +12,36 @@ from dataclasses import replace
 import h5py  # noqa: F401  -- before dolfinx (see fem/stage.py)
 import numpy as np
 
-__all__ = ["run_cases", "case_mass_balance_steady", "case_uniform_inlet_width_symmetry",
+from pipeline.verification import Case, Catalogue
+
+__all__ = ["run_cases", "CATALOGUE", "case_mass_balance_steady", "case_uniform_inlet_width_symmetry",
            "case_mesh_convergence_peak_pressure", "case_die_compaction_density_curve",
            "case_johanson_peak_pressure_ratio", "case_inlet_period_in_nip",
            "case_mass_balance_periodic", "case_mass_balance_tiny_nip"]
 
 _CACHE: dict = {}
 
+_MASS = "inlet mass rate over the same window (discrete budget; storage and clipped mass also <= 1 % of the inflow)"
+CATALOGUE = Catalogue(__name__, [
+    Case("die_compaction_density_curve", "axial_stress", 0.01, "direct die integration of the DPC "
+         "(fem.material.die) along the density curve"),
+    Case("mass_balance_steady", "outlet_mass_rate", 0.01, "inlet mass rate, uniform inlet, steady state"),
+    Case("uniform_inlet_width_symmetry", "max_relative_spread_over_width", 0.01, "uniform over the width (0; "
+         "uniform inlet, frictionless seals)"),
+    Case("johanson_peak_pressure_ratio", "peak_pressure_fem_over_johanson", 1.0, "Johanson (1965) peak pressure, "
+         "same powder and throughput; rel_error max(r, 1/r) - 1 (factor 2 either way)"),
+    Case("johanson_nip_angle", "nip_angle", 0.25, "Johanson (1965) nip angle alpha (docs/johanson.md)"),
+    Case("mesh_convergence_peak_pressure", "peak_pressure_finest", 0.05, "Richardson extrapolation over 3 meshes "
+         "(observed order in range)"),
+    *[Case("inlet_period_in_nip", f"period_of_{t}", 0.05, "the screw period T_S of the periodic inlet "
+           "(sine fit)") for t in ("density_A", "density_B", "pressure_A", "pressure_B")],
+    Case("mass_balance_periodic", "outlet_mass_rate_period_mean", 0.01, _MASS + ", periodic inlet"),
+    Case("mass_balance_tiny_nip", "outlet_mass_rate_last_period", 0.01, _MASS + ", the tiny nip cut at 45 deg"),
+])
+
 
 def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
+    CATALOGUE.check(name, quantity, tolerance)
     expected, measured = float(expected), float(measured)
     if rel_error is None:
         rel_error = abs(measured - expected) / abs(expected) if expected != 0 else abs(measured)

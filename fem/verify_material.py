@@ -17,11 +17,45 @@ from fem.material.dpc import (ALPHA, cap_surface_Fc, shear_surface_Fs, stress_in
                               yield_function)
 from fem.material.flow_stress import flow_direction, flow_surface_residual, rate_invariants, stress_from_rate
 from fem.material.tables import RHO0, load_tables
+from pipeline.verification import Case, Catalogue
 
-__all__ = ["run_cases"]
+__all__ = ["run_cases", "CATALOGUE"]
+
+EXTRA_DENSITIES = (0.35, 0.52, 0.88, 0.98)   # the full set's yield cases beside rho = 0.65
+
+CATALOGUE = Catalogue(__name__, [
+    Case("dpc_hydrostatic_yield", "hydrostatic_yield_pressure", 1e-10, "Pb(ln(rho/rho0)) from the raw table rows "
+         "(eq. 3.4 on the p axis), rho = 0.65"),
+    Case("dpc_shear_yield", "shear_yield_q", 1e-10, "shear line q = d + p0 tan(beta) (eq. 3.1), raw table rows, "
+         "rho = 0.65"),
+    *[Case(f"dpc_hydrostatic_yield_rd{r:.2f}", "hydrostatic_yield_pressure", 1e-10, f"as dpc_hydrostatic_yield, "
+           f"rho = {r:.2f}", quick=False) for r in EXTRA_DENSITIES],
+    *[Case(f"dpc_shear_yield_rd{r:.2f}", "shear_yield_q", 1e-10, f"as dpc_shear_yield, rho = {r:.2f}", quick=False)
+      for r in EXTRA_DENSITIES],
+    Case("dpc_cap_transition_continuity", "max_junction_gap", 1e-10, "identity: cap (3.4), transition (3.5) and "
+         "shear line (3.1) meet (0)"),
+    Case("dpc_cap_transition_normal_continuity", "max_junction_normal_angle", 1e-6, "identity: equal normals at the "
+         "junctions (0 rad)"),
+    Case("flow_stress_surface_residual", "max_relative_residual", 1e-8, "identity: stress_from_rate on the flow "
+         "surface (0)"),
+    Case("flow_stress_cap_residual", "max_relative_residual", 1e-8, "identity: on the DPC cap (eq. 3.4) when "
+         "compacting (0)"),
+    Case("flow_stress_associativity", "max_sin_angle_normal_rate", 1e-8, "identity: normal parallel to "
+         "(-eps_v, eps_q), associated flow (0)"),
+    Case("flow_stress_continuity", "max_relative_jump", 1e-6, "identity: continuous across eps_v = 0 and towards "
+         "the apex (0)"),
+    Case("die_reference_self_consistency", "axial_stress", 1e-10, "die reference (bisection on eq. 3.4, normality "
+         "ratio 2/3) against stress_from_rate"),
+    Case("die_elastoplastic_rigid_limit", "axial_stress", 1e-4, "rigid-plastic die reference, approached as 1/scale "
+         "by the elasto-plastic return (E x 1e5)"),
+    Case("johanson_nip_gradient_identity", "nip_pressure_gradient_over_pressure", 1e-7, "Johanson eq. J3 against "
+         "the numerical derivative of the profile J2"),
+    Case("johanson_incompressible_limit", "K_times_nip_angle", 1e-3, "closed-form K -> infinity limit of J1 = J3"),
+])
 
 
 def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
+    CATALOGUE.check(name, quantity, tolerance)
     expected, measured = float(expected), float(measured)
     if rel_error is None:
         rel_error = abs(measured - expected) / abs(expected)
@@ -272,9 +306,9 @@ def run_cases(quick: bool = False) -> list[dict]:
     """All material cases; ``quick`` drops the extra densities (the whole set runs in well under a second)."""
     cases = [case_dpc_hydrostatic_yield(), case_dpc_shear_yield()]
     if not quick:
-        cases += [case_dpc_hydrostatic_yield(r, f"dpc_hydrostatic_yield_rd{r:.2f}") for r in (0.35, 0.52, 0.88, 0.98)]
+        cases += [case_dpc_hydrostatic_yield(r, f"dpc_hydrostatic_yield_rd{r:.2f}") for r in EXTRA_DENSITIES]
         cases += [case_dpc_shear_yield(r, 0.3 * float(load_tables().parameters(r).Pa), f"dpc_shear_yield_rd{r:.2f}")
-                  for r in (0.35, 0.52, 0.88, 0.98)]
+                  for r in EXTRA_DENSITIES]
     cases += case_dpc_cap_transition_continuity()
     cases += case_flow_stress_surface(1000 if quick else 20000)
     cases.append(case_flow_stress_continuity())

@@ -5,7 +5,7 @@
     rollcomp figures SCENE          the thesis figures the outputs allow, in results/<scene name>/figures/
     rollcomp report SCENE           results/<scene name>/report.md and .html from metrics and figures
     rollcomp run SCENE              every stage that exists, in order, then the figures and the report
-    rollcomp verify [STAGE] [--json] [--quick]   physics checks (docs/verification.md)
+    rollcomp verify [STAGE] [--json] [--quick] [--list]   physics checks (docs/verification.md)
     rollcomp study accuracy-cost SCENE   fidelity ladders: error against wall time (docs/accuracy-cost.md)
     rollcomp effects | schema       the effects registry / the scene reference as Markdown
 
@@ -185,20 +185,42 @@ def cmd_run(args) -> int:
 
 def collect_cases(stage: str, quick: bool) -> tuple[list[dict], list[str]]:
     """Run the verification cases of ``stage``; returns (cases, verify modules that were not found)."""
+    from .verification import catalogue_of
+
     cases, absent = [], []
     for modname in VERIFY[stage]:
         if not _module_exists(modname):
             absent.append(modname)
             continue
         mod = importlib.import_module(modname)
-        for case in mod.run_cases(quick=quick):
+        got = mod.run_cases(quick=quick)
+        cat = catalogue_of(modname)
+        if cat is None:
+            got = [dict(c, passed=False, catalogue_error=f"{modname} has no CATALOGUE") for c in got]
+        else:
+            got = cat.compare(got, quick)
+        for case in got:
             case = dict(case)
             case.setdefault("stage", stage)
             cases.append(case)
     return cases, absent
 
 
+def cmd_verify_list(args) -> int:
+    """The catalogued cases as Markdown (docs/verification.md embeds it); runs no case."""
+    from .verification import catalogue_markdown
+
+    stages = list(VERIFY) if args.stage == "all" else [args.stage]
+    missing = [m for st in stages for m in VERIFY[st] if not _module_exists(m)]
+    for m in missing:
+        _log(f"verify: FAIL: verification module {m} not found (listed in pipeline.cli.VERIFY)")
+    print(catalogue_markdown({st: tuple(m for m in VERIFY[st] if m not in missing) for st in stages}), end="")
+    return 1 if missing else 0
+
+
 def cmd_verify(args) -> int:
+    if args.list:
+        return cmd_verify_list(args)
     stages = list(VERIFY) if args.stage == "all" else [args.stage]
     cases, absent = [], []
     for st in stages:
@@ -370,6 +392,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("stage", nargs="?", default="all", choices=["dem", "cg", "fem", "all"])
     v.add_argument("--json", action="store_true", help="print one JSON report on standard output")
     v.add_argument("--quick", action="store_true", help="the fast CI subset")
+    v.add_argument("--list", action="store_true", help="list the cases (name, quantity, tolerance, reference) as "
+                   "Markdown without running them (docs/verification.md)")
     v.set_defaults(func=cmd_verify)
 
     ga = scene_cmd("gallery", "copy small versions of a scene's figures into docs/gallery/ (README)", cmd_gallery)

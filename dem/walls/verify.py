@@ -29,18 +29,37 @@ import tempfile
 import numpy as np
 from numba import njit
 
+from pipeline.verification import Case, Catalogue
+
 from .builder import WallSet
 from .kernels import wall_contacts, wall_distance
 from .reference import inside_solid, reference_distance
 from .triangulate import triangulate
 
-__all__ = ["run_cases", "distance_cases", "edge_continuity_cases", "helicoid_mesh_case", "dynamic_flat_mesh_case",
+__all__ = ["run_cases", "CATALOGUE",
+           "distance_cases", "edge_continuity_cases", "helicoid_mesh_case", "dynamic_flat_mesh_case",
            "hertz_force"]
 
 _R_SCALE = 1e-3
 
 
+def _catalogue():
+    edge = "the same sphere against the analytic cylinder (quasi-static helical path, Hertz)"
+    return Catalogue(__name__, [
+        *[Case(f"wall_distance_{label}", "max_distance_error", 1e-7, "independent parametric nearest-point reference "
+               "(dem.walls.reference); error relative to 1 mm") for label, *_ in _shapes()],
+        Case("stl_wall_edge_continuity", "max_force_deviation", 0.01, edge + ", inside"),
+        Case("stl_wall_edge_continuity_overlap", "max_overlap_deviation", 0.01, edge + ", inside"),
+        Case("stl_wall_edge_continuity_outer", "max_force_deviation", 0.01, edge + ", outside"),
+        Case("stl_wall_edge_continuity_outer_overlap", "max_overlap_deviation", 0.01, edge + ", outside"),
+        Case("helicoid_mesh_force", "force_deviation", 0.01, "Hertz force vector against the analytic helicoid"),
+        Case("stl_wall_dynamic_flat_mesh", "max_trajectory_deviation", 1e-6, "the same engine run on the analytic "
+             "plane (trajectory deviation over path length)", quick=False),
+    ])
+
+
 def _case(name, quantity, unit, expected, measured, rel_error, tolerance, parameters):
+    CATALOGUE.check(name, quantity, tolerance)
     measured = float(measured)
     rel_error = float(rel_error)
     return dict(name=name, quantity=quantity, unit=unit, expected=float(expected), measured=measured,
@@ -65,6 +84,9 @@ def _shapes():
         ("helicoid", "add_helicoid", ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.0195, 0.0095, 0.0175, 0.005, 0.0, 0.15),
          dict(handedness=-1, phase=0.4)),
     ]
+
+
+CATALOGUE = _catalogue()
 
 
 def distance_cases(quick=False, seed=12345):

@@ -41,6 +41,8 @@ def test_verify_json_format(monkeypatch, capsys, tmp_path):
     """The JSON report has the documented shape; exit 1 when a case fails."""
     mod = tmp_path / "fake_verify_mod.py"
     mod.write_text(
+        "from pipeline.verification import Case, Catalogue\n"
+        "CATALOGUE = Catalogue(__name__, [Case('a', 'q', 0.01, 'r'), Case('b', 'q', 0.01, 'r')])\n"
         "def run_cases(quick=False):\n"
         "    return [dict(name='a', quantity='q', unit='s', expected=1.0, measured=1.0, rel_error=0.0,\n"
         "                 tolerance=0.01, passed=True, parameters={}),\n"
@@ -57,7 +59,9 @@ def test_verify_json_format(monkeypatch, capsys, tmp_path):
 def test_verify_missing_module_fails(monkeypatch, capsys, tmp_path):
     """A verification module listed in VERIFY that cannot be found is a failure (exit 1), not a silent pass."""
     mod = tmp_path / "fake_verify_ok.py"
-    mod.write_text("def run_cases(quick=False):\n"
+    mod.write_text("from pipeline.verification import Case, Catalogue\n"
+                   "CATALOGUE = Catalogue(__name__, [Case('a', 'q', 0.01, 'r')])\n"
+                   "def run_cases(quick=False):\n"
                    "    return [dict(name='a', quantity='q', unit='s', expected=1.0, measured=1.0, rel_error=0.0,\n"
                    "                 tolerance=0.01, passed=True, parameters={})]\n")
     monkeypatch.syspath_prepend(str(tmp_path))

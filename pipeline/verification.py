@@ -1,0 +1,157 @@
+"""Static catalogues of the verification cases (``rollcomp verify --list``, docs/verification.md).
+
+Each verify module (``pipeline.cli.VERIFY``) carries a ``CATALOGUE``: one :class:`Case` per reported
+(name, quantity) with its tolerance, its reference and whether it is in the ``--quick`` set. The list is read
+without running a case. It cannot drift from the code:
+
+* the modules' ``_case`` helpers call :meth:`Catalogue.check` — a case that is not catalogued, or whose tolerance
+  differs from the catalogue's, raises (so the tests that run the case functions fail);
+* ``rollcomp verify`` compares what ``run_cases`` returned with the catalogue (:meth:`Catalogue.compare`): a
+  catalogued case that did not run, or an uncatalogued one that did, is a failed case.
+
+Lower floor: imports nothing of the stages, so they may import it.
+"""
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass
+
+__all__ = ["Case", "Catalogue", "CatalogueError", "catalogue_of", "catalogue_markdown", "FALLBACK"]
+
+
+class CatalogueError(AssertionError):
+    """A verification case and its catalogue entry disagree (name, quantity or tolerance)."""
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    quantity: str
+    tolerance: float
+    reference: str
+    quick: bool = True      #: in the ``--quick`` (CI) set; every case is in the full set
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return self.name, self.quantity
+
+
+class Catalogue:
+    """The cases of one verify module, in the order ``run_cases`` reports them."""
+
+    def __init__(self, module: str, cases):
+        self.module = module
+        self.cases = tuple(cases)
+        self._by_key = {c.key: c for c in self.cases}
+        if len(self._by_key) != len(self.cases):
+            raise CatalogueError(f"{module}: duplicate (name, quantity) in the catalogue")
+
+    def __iter__(self):
+        return iter(self.cases)
+
+    def __len__(self):
+        return len(self.cases)
+
+    def keys(self, quick: bool) -> list[tuple[str, str]]:
+        return [c.key for c in self.cases if c.quick or not quick]
+
+    def check(self, name: str, quantity: str, tolerance: float) -> Case:
+        """The catalogue entry of a case about to be reported; raises :class:`CatalogueError` if there is none or
+        its tolerance differs."""
+        entry = self._by_key.get((name, quantity))
+        if entry is None:
+            raise CatalogueError(f"verification case {name!r} ({quantity}) is not in the CATALOGUE of {self.module}; "
+                                 "add it there (docs/verification.md is generated from it)")
+        if not _same(entry.tolerance, tolerance):
+            raise CatalogueError(f"verification case {name!r} ({quantity}): tolerance {tolerance!r} differs from the "
+                                 f"CATALOGUE of {self.module} ({entry.tolerance!r})")
+        return entry
+
+    def compare(self, cases: list[dict], quick: bool) -> list[dict]:
+        """The reported cases, each failed where it disagrees with the catalogue, plus a failed entry for every
+        catalogued case of this set that was not reported."""
+        out, seen = [], set()
+        for c in cases:
+            c = dict(c)
+            key = (c.get("name"), c.get("quantity"))
+            seen.add(key)
+            entry = self._by_key.get(key)
+            problem = None
+            if entry is None:
+                problem = f"not in the CATALOGUE of {self.module}"
+            elif not _same(entry.tolerance, c.get("tolerance")):
+                problem = f"tolerance {c.get('tolerance')!r} differs from the CATALOGUE's {entry.tolerance!r}"
+            if problem:
+                c["passed"] = False
+                c["catalogue_error"] = problem
+            out.append(c)
+        for key in self.keys(quick):
+            if key not in seen:
+                e = self._by_key[key]
+                out.append({"name": e.name, "quantity": e.quantity, "unit": "", "expected": math.nan,
+                            "measured": math.nan, "rel_error": math.nan, "tolerance": e.tolerance, "passed": False,
+                            "parameters": {}, "catalogue_error": f"catalogued in {self.module} but not reported"})
+        return out
+
+
+def _same(a, b) -> bool:
+    try:
+        return float(a) == float(b)
+    except (TypeError, ValueError):
+        return False
+
+
+# Verify modules that do not carry their own CATALOGUE yet: module -> catalogue (kept here so that the list is
+# complete; move it into the module when its owner next edits it).
+FALLBACK: dict[str, Catalogue] = {
+    "coarse_grain.verify": Catalogue("coarse_grain.verify", [
+        Case("lucy_integral_1d", "kernel_integral", 1e-10, "unit integral of the kernel (adaptive quadrature), 1-D"),
+        Case("lucy_integral_2d", "kernel_integral", 1e-10, "unit integral of the kernel, 2-D"),
+        Case("lucy_integral_3d", "kernel_integral", 1e-10, "unit integral of the kernel, 3-D (eq. 3.10)"),
+        Case("lucy_peak_3d", "kernel_peak", 1e-12, "closed form 105 / (16 pi Delta^3)"),
+        Case("lucy_second_moment_3d", "second_moment", 1e-10, "closed form Delta^2 / 4 (3-D)"),
+        Case("gauss_integral_3d", "kernel_integral", 1e-10, "unit integral of the Gauss kernel, 3-D"),
+        Case("heaviside_integral_3d", "kernel_integral", 1e-10, "unit integral of the Heaviside kernel, 3-D"),
+        Case("lattice_density", "cell_mean_density", 1e-10, "simple cubic lattice: m / a^3 (cell mean)"),
+        Case("lattice_density_point_deviation", "max_point_density", 2e-3, "m / a^3 pointwise (reported: a finite "
+             "kernel's lattice sum varies at O(1e-3))"),
+        Case("uniform_velocity", "max_relative_velocity_error", 1e-12, "the uniform particle velocity (0 where "
+             "masked)"),
+        Case("plane_flux_vs_crossings", "mass_flow_rate", 0.02, "mass counted crossing the plane"),
+        Case("keys_quadratic_exact", "max_relative_error", 1e-12, "Keys cubic convolution is exact for a quadratic "
+             "(eq. 3.14)"),
+        Case("keys_convergence_order", "observed_order", 0.1, "third order of Keys' interpolation (eq. 3.14)"),
+        Case("phase_average_synthetic", "error_decay_exponent", 0.1, "N^-1/2 decay of the phase-average error "
+             "(eq. 3.11)"),
+        Case("phase_average_offgrid_linear", "max_error_over_bound", 1.0, "bound |f''| delta^2 / 2 of the linear "
+             "phase rule off the phase grid"),
+    ]),
+}
+
+
+def catalogue_of(modname: str) -> Catalogue | None:
+    """The catalogue of a verify module (its ``CATALOGUE``, else the fallback here); None if it has neither."""
+    mod = importlib.import_module(modname)
+    cat = getattr(mod, "CATALOGUE", None)
+    return cat if cat is not None else FALLBACK.get(modname)
+
+
+def catalogue_markdown(verify: dict[str, tuple[str, ...]]) -> str:
+    """Every catalogued case of every stage as Markdown tables (the generated part of docs/verification.md)."""
+    lines = []
+    for stage, modules in verify.items():
+        for modname in modules:
+            cat = catalogue_of(modname)
+            lines += [f"### `{stage}`: `{modname}`", ""]
+            if cat is None:
+                lines += ["No catalogue: `rollcomp verify` fails on this module.", ""]
+                continue
+            n_quick = sum(c.quick for c in cat)
+            lines += [f"{len(cat)} cases ({n_quick} in `--quick`).", "",
+                      "| case | quantity | tolerance | quick | reference |", "|---|---|---|---|---|"]
+            for c in cat:
+                lines.append(f"| `{c.name}` | {c.quantity} | {c.tolerance:g} | {'yes' if c.quick else 'no'} "
+                             f"| {c.reference} |")
+            lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
