@@ -1,17 +1,20 @@
 """Scene files: the pydantic schema, loading, validation and error reporting (ground floor).
 
 A scene is one YAML file in SI units that configures every stage. ``load_scene(path)`` parses it with
-``yaml.safe_load``, validates it against :class:`Scene` (unknown keys rejected, every field with unit and range)
-and runs the cross-field checks:
+``yaml.SafeLoader`` (a key given twice in one mapping is an error), validates it against :class:`Scene` (unknown
+keys rejected with the nearest valid key suggested, booleans and non-finite numbers refused where a number is
+expected, every field with unit and range, the sections without defaults required) and runs the cross-field checks:
 
 - B050H: particles pass the blade–casing clearance c = R_C − R_B: 2 r_max < c (thesis 3.2.3); conveyor: larger
   particles are allowed (thesis 2.2), but one wedged in the clearance must stay under the overlap watch:
   2 r_max (1 − dem.max_overlap) < c;
 - the CG grid satisfies thesis eq. 3.10: max(dx, dy) < Δ < w/2 − l/2 − r_max;
-- the DEM roll gap exceeds the largest particle diameter;
-- the FEM gap is smaller than the DEM gap is not required, but both must be below the roll diameter.
+- the DEM roll gap exceeds the largest particle diameter and is below the roll diameter;
+- the FEM gap need not be smaller than the DEM gap, but must be below the roll radius.
 
-(The time step against the Rayleigh and Hertz times is checked by the DEM stage, which knows the contact law.)
+The checks that need a stage's own models (the DEM's time-step guard against the Rayleigh and Hertz times, the
+press geometry, the FEM's settings and overfeed estimate, the CG settings) are each stage's ``preflight``, which
+``rollcomp check`` runs as well.
 Errors are collected into one :class:`SceneError` whose message names, for each problem, the key path, the value
 given and what is allowed; the CLI prints it and exits with code 2.
 """
@@ -19,7 +22,8 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from difflib import get_close_matches
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
@@ -50,8 +54,20 @@ def F(default=..., *, unit: str = "-", doc: str, **constraints):
     return Field(default, description=doc, json_schema_extra={"unit": unit}, **constraints)
 
 
+def _wants_number(annotation) -> bool:
+    """True if a field of this annotation takes a number (int, float or a Literal of numbers), not a bool."""
+    if annotation is bool:
+        return False
+    if annotation in (int, float):
+        return True
+    args = get_args(annotation)
+    if get_origin(annotation) is Literal:
+        return any(isinstance(a, (int, float)) and not isinstance(a, bool) for a in args)
+    return any(_wants_number(a) for a in args)
+
+
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_default=True, str_strip_whitespace=True)
+    model_config = ConfigDict(extra="forbid", validate_default=True, str_strip_whitespace=True, allow_inf_nan=False)
 
 
 # --------------------------------------------------------------------------------------------- device geometry
@@ -108,7 +124,8 @@ class Hopper(_Model):
     length: float = F(0.04, unit="m", doc="Axial length (along z) of the hopper opening above the screw back; "
                                            "not given in the thesis (chosen to keep the screw flooded).",
                       gt=0, le=1)
-    width: float = F(0.04, unit="m", doc="Opening width along x.", gt=0, le=1)
+    width: float = F(0.035, unit="m", doc="Opening width along x; narrower than the casing diameter 2 R_C.", gt=0,
+                     le=1)
     height: float = F(0.05, unit="m", doc="Height of the hopper above the casing axis.", gt=0, le=1)
     z_start: float = F(0.0, unit="m", doc="Axial position of the hopper's back wall.", ge=0, le=2)
 
@@ -230,10 +247,9 @@ class Cohesion(_Model):
 
 
 class Contacts(_Model):
-    particle_particle: PairLaw = Field(default_factory=lambda: PairLaw(restitution=0.83, friction=0.53,
-                                                                       rolling_friction=0.25))
-    particle_wall: PairLaw = Field(default_factory=lambda: PairLaw(restitution=0.80, friction=0.20,
-                                                                   rolling_friction=0.10))
+    """Pair laws; the two Coulomb/restitution laws have no defaults (every scene states its powder)."""
+    particle_particle: PairLaw
+    particle_wall: PairLaw
     cohesion: Cohesion = Field(default_factory=Cohesion)
     cohesion_wall: Cohesion | None = Field(None, description="Elasto-plastic law of particle–wall contacts; "
                                                              "default the particle values with k_c = 0 (walls "
@@ -436,7 +452,7 @@ class Scene(_Model):
     device: Device = Field(default_factory=B050HDevice, description="Device geometry (discriminated by `kind`).")
     particles: ParticleMaterial = Field(default_factory=ParticleMaterial)
     walls: WallMaterial = Field(default_factory=WallMaterial)
-    contacts: Contacts = Field(default_factory=Contacts)
+    contacts: Contacts = Field(description="Pair laws (required: restitution and friction of the powder).")
     effects: Effects = Field(default_factory=Effects)
     dem: DemSettings = Field(default_factory=DemSettings)
     cg: CgSettings = Field(default_factory=CgSettings)
@@ -486,6 +502,9 @@ class Scene(_Model):
             if dev.rolls.gap_dem <= d_max:
                 p.append(("device.rolls.gap_dem", dev.rolls.gap_dem,
                           f"the DEM gap must exceed the largest particle diameter {d_max:.4g} m"))
+            if dev.rolls.gap_dem >= dev.rolls.diameter:
+                p.append(("device.rolls.gap_dem", dev.rolls.gap_dem,
+                          f"must be below the roll diameter device.rolls.diameter = {dev.rolls.diameter}"))
             if 2 * s.casing_radius > dev.chamber.width:
                 p.append(("device.chamber.width", dev.chamber.width,
                           f"the chamber must be at least the casing diameter {2 * s.casing_radius:.4g} m"))
@@ -565,9 +584,11 @@ def _loc(loc: tuple) -> str:
 def _allowed(err: dict) -> str:
     t, ctx = err["type"], err.get("ctx") or {}
     if t == "extra_forbidden":
-        return "unknown key (not in the schema; see docs/scenes.md)"
+        return "unknown key (not in the schema; see docs/scenes.md)" + _did_you_mean(err["loc"])
     if t == "missing":
         return "required key is missing"
+    if t == "finite_number":
+        return "must be a finite number (not .nan or .inf)"
     if t in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[t]
         bound = next(iter(ctx.values()))
@@ -577,6 +598,78 @@ def _allowed(err: dict) -> str:
     if t == "union_tag_invalid":
         return f"allowed kinds: {ctx.get('expected_tags')}"
     return err["msg"].replace("Value error, ", "")
+
+
+def _submodel(annotation) -> type[BaseModel] | None:
+    """The model class of a field annotation (``Model`` or ``Model | None``), or None."""
+    for a in (annotation, *get_args(annotation)):
+        if isinstance(a, type) and issubclass(a, BaseModel):
+            return a
+    return None
+
+
+def _model_at(loc: tuple) -> type[BaseModel] | None:
+    """The model whose fields are the keys at ``loc`` (a pydantic location, device tags included), or None."""
+    model: Any = Scene
+    for part in loc:
+        if part in ("b050h", "conveyor"):
+            model = B050HDevice if part == "b050h" else ConveyorDevice
+            continue
+        fields = getattr(model, "model_fields", None)
+        if not fields or part not in fields:
+            return None
+        model = B050HDevice if (model is Scene and part == "device") else _submodel(fields[part].annotation)
+    return model
+
+
+def _all_keys(model=None, prefix: str = "") -> list[str]:
+    """Every key path of the schema (the conveyor device's own keys under ``device.``)."""
+    model = model or Scene
+    out = []
+    for name, fi in model.model_fields.items():
+        key = prefix + name
+        out.append(key)
+        subs = (B050HDevice, ConveyorDevice) if (model is Scene and name == "device") else (_submodel(fi.annotation),)
+        for sub in subs:
+            if sub is not None:
+                out += [k for k in _all_keys(sub, key + ".") if k not in out]
+    return out
+
+
+def _did_you_mean(loc: tuple) -> str:
+    """'; did you mean ...?' for an unknown key: the nearest key of the same mapping (difflib), else the key paths
+    elsewhere in the schema that end in the same name."""
+    name = str(loc[-1])
+    model = _model_at(loc[:-1])
+    near = get_close_matches(name, list(model.model_fields), n=1, cutoff=0.6) if model is not None else []
+    if near:
+        where = _loc(loc[:-1])
+        return f"; did you mean {(where + '.') if where != '(top level)' else ''}{near[0]}?"
+    elsewhere = [k for k in _all_keys() if k.rsplit(".", 1)[-1] == name]
+    return f"; did you mean {' or '.join(elsewhere[:3])}?" if elsewhere else ""
+
+
+def _boolean_problems(data: Any, model: type[BaseModel], loc: tuple = ()) -> list[tuple[str, Any, str]]:
+    """A YAML boolean (true/false) given where the schema takes a number (pydantic would read it as 1 or 0)."""
+    out: list[tuple[str, Any, str]] = []
+    if not isinstance(data, dict):
+        return out
+    for key, value in data.items():
+        fi = model.model_fields.get(key) if isinstance(key, str) else None
+        if fi is None:
+            continue
+        if model is Scene and key == "device":
+            kind = value.get("kind", "b050h") if isinstance(value, dict) else None
+            sub = {"b050h": B050HDevice, "conveyor": ConveyorDevice}.get(kind)
+        else:
+            sub = _submodel(fi.annotation)
+        if sub is not None:
+            out += _boolean_problems(value, sub, loc + (key,))
+        elif isinstance(value, bool) and _wants_number(fi.annotation):
+            unit = (fi.json_schema_extra or {}).get("unit", "")
+            out.append((_loc(loc + (key,)), value, "a boolean (true/false) where a number is expected; give a "
+                        "number" + (f" (unit: {unit})" if unit and unit != "-" else "")))
+    return out
 
 
 def _unit_of(loc: tuple) -> str:
@@ -600,14 +693,21 @@ def _unit_of(loc: tuple) -> str:
 
 
 def parse_scene(data: Any, source: str = "<scene>", text: str = "") -> Scene:
-    """Validate an already-parsed mapping; raise :class:`SceneError` listing every problem."""
+    """Validate an already-parsed mapping; raise :class:`SceneError` listing every problem.
+
+    A ``device`` mapping without ``kind`` is the default device, ``b050h``."""
     if not isinstance(data, dict):
         raise SceneError(source, [("(top level)", type(data).__name__, "a scene file must be a YAML mapping")])
+    if isinstance(data.get("device"), dict) and "kind" not in data["device"]:
+        data = {**data, "device": {"kind": "b050h", **data["device"]}}
+    booleans = _boolean_problems(data, Scene)
     try:
         scene = Scene.model_validate(data)
     except ValidationError as exc:
-        problems = []
+        problems = list(booleans)
         for err in exc.errors():
+            if _loc(err["loc"]) in {key for key, _, _ in booleans}:
+                continue    # the boolean read as 1 or 0 is out of range too: one message is enough
             unit = _unit_of(err["loc"])
             allowed = _allowed(err)
             if unit and unit != "-" and err["type"] not in ("extra_forbidden", "missing"):
@@ -615,6 +715,8 @@ def parse_scene(data: Any, source: str = "<scene>", text: str = "") -> Scene:
             value = _MISSING if err["type"] == "missing" else err.get("input")
             problems.append((_loc(err["loc"]), value, allowed))
         raise SceneError(source, problems) from None
+    if booleans:
+        raise SceneError(source, booleans)
     problems = scene.cross_field_problems()
     if problems:
         raise SceneError(source, problems)
@@ -622,8 +724,48 @@ def parse_scene(data: Any, source: str = "<scene>", text: str = "") -> Scene:
     return scene
 
 
+def _duplicate_keys(node, path: tuple = (), seen: set | None = None) -> list[tuple[str, Any, str]]:
+    """Keys that appear more than once in one mapping of a composed YAML document (the last would win silently)."""
+    seen = set() if seen is None else seen
+    if id(node) in seen:
+        return []
+    seen.add(id(node))
+    out: list[tuple[str, Any, str]] = []
+    if isinstance(node, yaml.MappingNode):
+        lines: dict[Any, list] = {}
+        for k, v in node.value:
+            if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
+                lines.setdefault(k.value, []).append((k.start_mark.line + 1, v))
+        for name, hits in lines.items():
+            if len(hits) > 1:
+                values = [v.value if isinstance(v, yaml.ScalarNode) else "(mapping or list)" for _, v in hits]
+                out.append((_loc(path + (name,)), values, "duplicate key (lines "
+                             + ", ".join(str(n) for n, _ in hits) + "): each key may appear once in a mapping"))
+        for k, v in node.value:
+            out += _duplicate_keys(v, path + ((k.value if isinstance(k, yaml.ScalarNode) else "?"),), seen)
+    elif isinstance(node, yaml.SequenceNode):
+        for n, v in enumerate(node.value):
+            out += _duplicate_keys(v, path + (n,), seen)
+    return out
+
+
+def _safe_load_unique(text: str, source: str) -> Any:
+    """``yaml.safe_load`` (the same SafeLoader) that refuses a key given twice in one mapping."""
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        duplicates = _duplicate_keys(node)
+        if duplicates:
+            raise SceneError(source, duplicates)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
 def load_scene(path) -> Scene:
-    """Read a scene YAML file (``yaml.safe_load``) and validate it."""
+    """Read a scene YAML file (``yaml.SafeLoader``; a key given twice in one mapping is an error) and validate it."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -632,7 +774,7 @@ def load_scene(path) -> Scene:
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(str(path), [("(file)", str(path), f"cannot read: {exc}")]) from None
     try:
-        data = yaml.safe_load(text)
+        data = _safe_load_unique(text, str(path))
     except yaml.YAMLError as exc:
         raise SceneError(str(path), [("(yaml)", None, f"not valid YAML: {exc}")]) from None
     return parse_scene(data, str(path), text)

@@ -46,7 +46,9 @@ def test_conveyor_clearance_rule_is_the_overlap_watch(data):
 
 def test_b050h_keeps_the_strict_clearance_rule():
     # thesis 3.2.3: the press' particles were sized so that every one passes the 2 mm clearance
-    d = {"name": "b", "particles": {"radius": 0.001, "polydispersity": 0.10}, "dem": {"max_overlap": 0.1}}
+    d = {"name": "b", "particles": {"radius": 0.001, "polydispersity": 0.10}, "dem": {"max_overlap": 0.1},
+         "contacts": {"particle_particle": {"restitution": 0.8, "friction": 0.5, "rolling_friction": 0.2},
+                      "particle_wall": {"restitution": 0.8, "friction": 0.2, "rolling_friction": 0.1}}}
     with pytest.raises(SceneError, match="particles.radius") as e:
         parse_scene(d)
     assert "must pass the blade-casing clearance" in str(e.value)

@@ -49,7 +49,7 @@ def test_error_names_value_and_allowed():
 def test_several_problems_are_all_reported():
     with pytest.raises(SceneError) as exc:
         parse_scene({"name": "x", "foo": 1, "particles": {"poisson": 0.7}})
-    assert len(exc.value.problems) == 2
+    assert [k for k, _, _ in exc.value.problems] == ["particles.poisson", "contacts", "foo"]
 
 
 def test_paper_scene_matches_thesis_tables():

@@ -3,3 +3,6 @@ name: bad_fem_max_periods
 fem:
   n_periods: 6
   max_periods: 4
+contacts:
+  particle_particle: {restitution: 0.83, friction: 0.53, rolling_friction: 0.25}
+  particle_wall: {restitution: 0.80, friction: 0.20, rolling_friction: 0.10}

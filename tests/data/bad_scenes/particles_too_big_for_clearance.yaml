@@ -1,3 +1,6 @@
 # expect: particles.radius
 name: bad_clearance
 particles: {radius: 0.00095, polydispersity: 0.10}
+contacts:
+  particle_particle: {restitution: 0.83, friction: 0.53, rolling_friction: 0.25}
+  particle_wall: {restitution: 0.80, friction: 0.20, rolling_friction: 0.10}

@@ -1,0 +1,2 @@
+# expect: contacts
+name: bad_no_contacts

@@ -1,0 +1,6 @@
+# expect: particles.density
+name: bad_nan
+particles: {density: .nan}
+contacts:
+  particle_particle: {restitution: 0.83, friction: 0.53, rolling_friction: 0.25}
+  particle_wall: {restitution: 0.80, friction: 0.20, rolling_friction: 0.10}
