@@ -4,27 +4,112 @@
 uniform inlet (``effects.fem.inlet: uniform``).  The numerical core takes a :class:`FEMSettings` record; the only
 scene-aware code is :func:`settings_from_scene`.  Results are identical on any number of MPI ranks; files are written
 on rank 0.
+
+:func:`preflight` runs every check the stage makes before its work that needs no DEM output: the scene's FEM
+feasibility (the settings' ranges, the density ceiling above the inlet density) and, for a uniform inlet, the overfeed
+estimate. ``run`` calls it first and ``rollcomp check`` calls it too; its messages name scene keys.
 """
 from __future__ import annotations
 
 import json
 import math
 import os
+import re
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import h5py  # noqa: F401  -- before dolfinx: the dolfinx wheel's HDF5 breaks a later h5py import
 import numpy as np
 
-__all__ = ["FEMSettings", "settings_from_scene", "run", "run_settings", "uniform_inlet", "periodic_inlet",
-           "FEMInputError"]
+__all__ = ["FEMSettings", "settings_from_scene", "preflight", "run", "run_settings", "uniform_inlet",
+           "periodic_inlet", "FEMInputError", "SCENE_KEYS"]
 
 
 class FEMInputError(ValueError):
-    """A FEM stage input is out of range."""
+    """A FEM stage input is out of range; ``problems`` lists one message per problem."""
+
+    def __init__(self, *problems: str):
+        self.problems = list(problems)
+        super().__init__("; ".join(self.problems))
 
 
 RATE0_REL_MIN = 3e-2     # smallest ε̇_0 / ε̇_ref the scene adaptor passes on (see docs/fem-flow.md)
+
+#: names of FlowSettings, FEMSettings, NipGeometry and NipMeshParams -> the scene keys they are made from
+SCENE_KEYS = {
+    "omega_roll": "device.rolls.omega_rpm", "mu_roll": "fem.roll_friction", "mu_seal": "fem.seal_friction",
+    "rho_in": "fem.inlet_density", "rho_ceiling": "fem.density_ceiling", "rate0_rel": "fem.strain_rate_reg",
+    "cv_rel": "fem.viscosity_rel", "v0_rel": "fem.friction_smoothing_rel", "degree_u": "fem.velocity_degree",
+    "dt": "fem.steps_per_period", "outlet": "fem.outlet", "inlet_components": "fem.inlet_components",
+    "ceiling_mode": "fem.ceiling_mode", "period": "device.screw.omega_rpm", "t_end": "fem.n_periods",
+    "t_max": "fem.max_periods", "periodic_tol": "fem.periodic_tolerance",
+    "ribbon_density_target": "fem.ribbon_density_target", "trace_offset": "fem.trace_offset", "alpha": "fem.alpha",
+    "uniform_velocity": "fem.uniform_inlet_velocity", "d_roll": "device.rolls.diameter", "w_roll": "device.rolls.width",
+    "gap": "device.rolls.gap_fem", "w_chamber": "device.chamber.width", "z_in": "device.planes.z1",
+    "z_gap": "device.planes.z4", "n_z": "fem.mesh.size", "n_y": "fem.mesh.refinement", "n_x": "fem.mesh.size",
+    "cell": "fem.mesh.cell",
+}
+_NAME = re.compile(r"\b(?:(FlowSettings|FEMSettings|NipGeometry|NipMeshParams)\.)?(\w+)\b")
+
+
+def _scene_message(msg: str) -> str:
+    """An internal settings message with each settings name replaced by its scene key (a bare name only if it has an
+    underscore, so that words such as "gap" stay words)."""
+    def sub(m):
+        key = SCENE_KEYS.get(m.group(2))
+        return key if key and (m.group(1) or "_" in m.group(2)) else m.group(0)
+    msg = _NAME.sub(sub, msg)
+    m = re.match(r"([\w.]+) = (.+?):? (must|allowed|at least)(.*)$", msg, re.S)
+    return f"{m.group(1)}: got {m.group(2)}; {m.group(3)}{m.group(4)}" if m else msg
+
+
+def _scene_problems(scene) -> list[str]:
+    """The scene values the FEM settings refuse, in the scene's keys and units (ranges of fem/flow/settings.py and
+    FEMSettings that are narrower than the scene schema's)."""
+    from fem.flow.settings import _RANGES
+
+    dev, fs, eff = scene.device, scene.fem, scene.effects.fem
+    out = []
+    lo, hi = _RANGES["omega_roll"][:2]
+    if not lo <= dev.rolls.omega <= hi:
+        out.append(f"device.rolls.omega_rpm: got {dev.rolls.omega_rpm!r}; the FEM needs turning rolls, allowed "
+                   f"{lo * 60 / (2 * math.pi):.3g} ... {hi * 60 / (2 * math.pi):.4g} rpm")
+    for key, on in (("roll_friction", eff.roll_friction), ("seal_friction", eff.seal_friction)):
+        lo, hi = _RANGES["mu_roll"][:2]
+        if on == "coulomb" and not lo <= getattr(fs, key) <= hi:
+            out.append(f"fem.{key}: got {getattr(fs, key)!r}; the FEM allows {lo} ... {hi} (Coulomb μ)")
+    lo, hi = _RANGES["rho_in"][:2]
+    floor = 0.05    # FlowSettings.rho_floor, the lower clip of the relative density
+    if not max(lo, floor) < fs.inlet_density <= hi:
+        out.append(f"fem.inlet_density: got {fs.inlet_density!r}; the FEM allows above {max(lo, floor)} (its lower "
+                   f"density clip) up to {hi}")
+    if not fs.density_ceiling > fs.inlet_density:
+        out.append(f"fem.density_ceiling: got {fs.density_ceiling!r}; must exceed fem.inlet_density = "
+                   f"{fs.inlet_density!r} (the powder enters at the inlet density and is only compacted)")
+    period = dev.screw.period
+    dt = period / fs.steps_per_period
+    lo, hi = _RANGES["dt"][:2]
+    if not lo <= dt <= hi:
+        out.append(f"fem.steps_per_period: got {fs.steps_per_period!r}; the FEM time step T_S/steps_per_period = "
+                   f"{dt:.3g} s (T_S = {period:.4g} s from device.screw.omega_rpm) must lie in {lo} ... {hi} s")
+    if not 1e-4 <= period <= 1e4:
+        out.append(f"device.screw.omega_rpm: got {dev.screw.omega_rpm!r}; the screw period T_S = {period:.4g} s must "
+                   f"lie in 1e-4 ... 1e4 s for the FEM")
+    n_max = max(fs.n_periods, fs.max_periods or 0.0)
+    if n_max * period > 1e5:
+        key = "fem.max_periods" if fs.max_periods is not None and fs.max_periods > fs.n_periods else "fem.n_periods"
+        out.append(f"{key}: got {n_max!r}; {n_max:g} screw periods of {period:.4g} s exceed the FEM's 1e5 s")
+    if not 2 * fs.trace_offset < dev.rolls.width:
+        out.append(f"fem.trace_offset: got {fs.trace_offset!r}; must be below half the roll width device.rolls.width/2 "
+                   f"= {dev.rolls.width / 2:.4g} m")
+    if not dev.rolls.gap_fem < dev.chamber.width:
+        out.append(f"device.rolls.gap_fem: got {dev.rolls.gap_fem!r}; must be smaller than device.chamber.width = "
+                   f"{dev.chamber.width!r}")
+    if not dev.chamber.width / 2 < dev.rolls.gap_fem / 2 + dev.rolls.diameter / 2:
+        out.append(f"device.chamber.width: got {dev.chamber.width!r}; the FEM's rolls (axes at gap_fem/2 + diameter/2 "
+                   f"= {(dev.rolls.gap_fem + dev.rolls.diameter) / 2:.4g} m) must close the chamber: need width < "
+                   f"device.rolls.gap_fem + device.rolls.diameter")
+    return out
 
 
 @dataclass(frozen=True)
@@ -72,14 +157,26 @@ class FEMSettings:
 
 
 def settings_from_scene(scene) -> FEMSettings:
-    """Map a B050H scene onto FEMSettings (see docs/fem-flow.md for the keys and units)."""
+    """Map a B050H scene onto FEMSettings (see docs/fem-flow.md for the keys and units); a value the settings refuse
+    raises :class:`FEMInputError` naming its scene key."""
+    dev = scene.device
+    if getattr(dev, "kind", None) != "b050h":
+        raise FEMInputError(f"device.kind: got {getattr(dev, 'kind', None)!r}; the FEM stage needs the 'b050h' device "
+                            "(rolls)")
+    problems = _scene_problems(scene)
+    if problems:
+        raise FEMInputError(*problems)
+    try:
+        return _settings_from_scene(scene)
+    except ValueError as exc:   # a range of the settings records not mirrored in _scene_problems
+        raise FEMInputError(_scene_message(str(exc))) from None
+
+
+def _settings_from_scene(scene) -> FEMSettings:
     from fem.flow import FlowSettings
     from meshes.nip_mesh import NipGeometry, NipMeshParams
 
     dev = scene.device
-    if getattr(dev, "kind", None) != "b050h":
-        raise FEMInputError(f"device.kind = {getattr(dev, 'kind', None)!r}: the FEM stage needs the 'b050h' device "
-                            "(rolls)")
     r, pl, fs = dev.rolls, dev.planes, scene.fem
     geo = NipGeometry(d_roll=r.diameter, w_roll=r.width, gap=r.gap_fem, w_chamber=dev.chamber.width,
                       z_in=pl.z1, z_gap=pl.z4)
@@ -109,6 +206,36 @@ def settings_from_scene(scene) -> FEMSettings:
                        uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset, alpha=fs.alpha,
                        ribbon_density_target=fs.ribbon_density_target,
                        notes=notes)
+
+
+def preflight(scene) -> FEMSettings:
+    """Raise :class:`FEMInputError` (scene keys) if the stage would refuse ``scene`` before reading its inlet;
+    returns the settings.
+
+    Checks the settings (:func:`settings_from_scene`) and, for ``effects.fem.inlet: uniform``, the overfeed
+    estimate of ``NipFlow.check_feed``: the inlet feed must leave through the gap below the density ceiling,
+    ρ_in U A_in < ρ_ceiling δ_min w_R ω_R R (A_in: the inlet section at z1). A CG inlet's feed is checked by the
+    run, from the CG output.
+    """
+    st = settings_from_scene(scene)
+    if scene.effects.fem.inlet == "uniform":
+        g, fl = st.geometry, st.flow
+        U = st.uniform_velocity or _default_speed(st)
+        a_in = float(g.area(g.z_in))
+        v_roll = fl.omega_roll * g.radius
+        rho_gap = fl.rho_in * U * a_in / (g.gap * g.w_roll * v_roll)
+        if rho_gap >= fl.rho_ceiling:
+            if st.uniform_velocity:
+                raise FEMInputError(
+                    f"fem.uniform_inlet_velocity: got {st.uniform_velocity!r} m/s; the feed at fem.inlet_density = "
+                    f"{fl.rho_in} through the inlet section {a_in:.4g} m^2 needs a ribbon density of {rho_gap:.3f} at "
+                    f"the roll surface speed {v_roll:.4g} m/s through device.rolls.gap_fem = {g.gap} m x "
+                    f"device.rolls.width = {g.w_roll} m, not below fem.density_ceiling = {fl.rho_ceiling}: need "
+                    f"fem.uniform_inlet_velocity < {U * fl.rho_ceiling / rho_gap:.4g} m/s (or faster or wider rolls)")
+            raise FEMInputError(
+                f"fem.ribbon_density_target: got {st.ribbon_density_target!r}; the default uniform inlet speed aims at "
+                f"this ribbon density, which must be below fem.density_ceiling = {fl.rho_ceiling}")
+    return st
 
 
 def uniform_inlet(speed: float):
@@ -458,7 +585,7 @@ def _write_outputs(st, probe, res, metrics, outdir, scene_text, comm):
 
 def run(scene, outdir, inlet=None, **overrides) -> dict:
     """Run the FEM stage for a scene; ``inlet``: path of inlet_fields.h5 or None (uniform inlet)."""
-    st = settings_from_scene(scene)
+    st = preflight(scene)
     if overrides:
         st = replace(st, **overrides)
     dem_rate = None

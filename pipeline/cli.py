@@ -77,21 +77,99 @@ def _write_json(path: Path, obj) -> None:
 
 
 # ------------------------------------------------------------------------------------------------ commands
+def _cg_preflight(scene) -> None:
+    """The CG stage's settings check (``coarse_grain.stage.settings_from_scene(...).validate()``)."""
+    from coarse_grain.stage import settings_from_scene
+
+    try:
+        settings_from_scene(scene)
+    except ValueError as exc:
+        raise ValueError(f"cg: got settings the CG stage refuses; {exc}") from None
+
+
+def _conveyor_preflight(scene) -> None:
+    """The chapter-2 conveyor runner's checks of its settings and geometry (dem.scenes.conveyor)."""
+    from dem.scenes import conveyor
+
+    conveyor.ConveyorSettings.from_scene(scene)
+    conveyor.conveyor_geometry(scene)
+
+
+def preflight_problems(scene, engine: str | None = None) -> list[str]:
+    """Every refusal that a stage which runs this scene would make before its work, from the scene alone (no stage
+    output read, nothing run): one message per problem, each ``KEY: got VALUE; what is allowed``.
+
+    B050H scenes: the DEM (``dem.stage.preflight``: geometry, pair laws, time-step guard), the CG settings and the
+    FEM (``fem.stage.preflight``: settings, overfeed estimate of a uniform inlet). Conveyor scenes (which the
+    dem/cg/fem stages do not run): the conveyor runner's settings and geometry.
+    """
+    if getattr(scene.device, "kind", None) == "conveyor":
+        checks = [("dem.scenes.conveyor", _conveyor_preflight)]
+    else:
+        checks = [(STAGES["dem"][0], lambda sc: importlib.import_module("dem.stage").preflight(sc, engine)),
+                  (STAGES["cg"][0], _cg_preflight),
+                  (STAGES["fem"][0], lambda sc: importlib.import_module("fem.stage").preflight(sc))]
+    problems = []
+    for module, check in checks:
+        if not _module_exists(module):
+            continue
+        try:
+            check(scene)
+        except ValueError as exc:
+            problems += [str(p) for p in getattr(exc, "problems", None) or [exc]]
+    return problems
+
+
+class SceneRefused(ValueError):
+    """A stage of the chain would refuse the scene (``preflight_problems``): exit code 2."""
+
+
+def _refusal(source, problems: list[str]) -> str:
+    n = len(problems)
+    return (f"{source}: {n} problem{'s' if n != 1 else ''} a stage would refuse:\n"
+            + "\n".join(f"  - {p}" for p in problems))
+
+
+def _refuse(source, scene, engine: str | None = None) -> None:
+    """Raise :class:`SceneRefused` if any stage of the chain would refuse ``scene``: a stage command checks the
+    whole chain first, so that a scene the FEM refuses does not run the DEM and the CG first."""
+    problems = preflight_problems(scene, engine)
+    if problems:
+        raise SceneRefused(_refusal(source, problems))
+
+
 def cmd_check(args) -> int:
     from .scene import resolved_yaml
 
     scene = _load(args.scene)
+    problems = preflight_problems(scene)
+    if problems:
+        _log(_refusal(args.scene, problems))
+        return 2
     sys.stdout.write(resolved_yaml(scene))
     _log(f"{args.scene}: valid scene {scene.name!r} (fidelity {scene.fidelity})")
     return 0
 
 
+def _stat_id(path: Path):
+    """(inode, mtime_ns, size) of ``path``, or None if absent: a file replaced or rewritten gets another."""
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_ino, st.st_mtime_ns, st.st_size
+
+
 def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
+    from .interrupt import check
+
+    check(f"before the {stage} stage")   # `rollcomp run`: no stage starts after a signal
     if not stage_available(stage):
         raise UsageError(f"stage {stage!r} is not built yet ({STAGES[stage][1]}); see the open issues")
     mod = importlib.import_module(STAGES[stage][0])
     out = root / stage
     out.mkdir(parents=True, exist_ok=True)
+    before = _stat_id(out / "metrics.json")
     t0 = time.perf_counter()
     if stage == "dem":
         metrics = mod.run(scene, out, **kw)
@@ -102,8 +180,16 @@ def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
         metrics = mod.run(scene, out, inlet=inlet if scene.effects.fem.inlet == "cg" else None, **kw)
     metrics = dict(metrics or {})
     metrics.setdefault("wall_time_s", time.perf_counter() - t0)
-    if not (out / "metrics.json").exists():  # every stage leaves its metrics (the workflow and report read them)
-        _write_json(out / "metrics.json", {k: v for k, v in metrics.items() if not k.startswith("_")})
+    # every run leaves this run's metrics (the workflow and the report read them): what the stage wrote to
+    # metrics.json in this run, if it did, with the returned metrics over it; a file of an earlier run is replaced
+    written = {}
+    if _stat_id(out / "metrics.json") not in (None, before):
+        try:
+            written = json.loads((out / "metrics.json").read_text())
+        except (OSError, ValueError):
+            written = {}
+    _write_json(out / "metrics.json", {**(written if isinstance(written, dict) else {}),
+                                       **{k: v for k, v in metrics.items() if not k.startswith("_")}})
     if stage == "dem" and (out / "particles.h5").exists():   # the particles for ParaView: dem/paraview/particles.pvd
         from .paraview import particles_to_paraview
 
@@ -121,6 +207,7 @@ def cmd_stage(args) -> int:
             kw["np"] = args.np
         if args.dry_run:
             kw["dry_run"] = True
+    _refuse(args.scene, scene, kw.get("engine"))
     _run_stage(args.command, scene, results_dir(scene, args.results), **kw)
     return 0
 
@@ -158,6 +245,7 @@ def cmd_report(args) -> int:
 
 def cmd_run(args) -> int:
     scene = _load(args.scene)
+    _refuse(args.scene, scene)
     root = results_dir(scene, args.results)
     missing, n_figures = [], None
     for stage in STAGES:

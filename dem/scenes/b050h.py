@@ -146,8 +146,9 @@ def b050h_geometry(scene) -> B050HGeometry:
     y_roll = R + ro.gap_dem / 2
     w = ch.width
     if y_roll - w / 2 >= R:
-        raise GeometryError(f"device.rolls: the rolls (radius {R} m, axes at |y| = {y_roll:.4g} m) do not reach "
-                            f"into the chamber of half width {w / 2} m; need R + gap/2 - w/2 < R")
+        raise GeometryError(f"device.rolls.gap_dem: got {ro.gap_dem}; the rolls (radius {R} m, axes at |y| = R + "
+                            f"gap_dem/2 = {y_roll:.4g} m) do not reach into the chamber of half width {w / 2} m: "
+                            f"need gap_dem < device.chamber.width")
     z4 = pl.z4
     z_meet = z4 - math.sqrt(R * R - (y_roll - w / 2) ** 2)
     z1 = s.length

@@ -43,6 +43,9 @@ FIGURES: dict[str, Figure] = {f.name: f for f in (
     Figure("fig3_10", "v_x(t) on the planes z0, z1, z2", ("cg/profiles.h5",), "pipeline.figures.cg:fig3_10"),
     Figure("fig3_11", "CG field against the FEM inlet nodes (Keys transfer, eq. 3.14)",
            ("cg/inlet_fields.h5",), "pipeline.figures.cg:fig3_11"),
+    # not a thesis figure: is the screw's period in the inlet field, node by node?
+    Figure("inlet_harmonic", "First harmonic of the inlet v_z at the screw frequency: amplitude and phase, "
+           "unresolved nodes hatched", ("cg/inlet_fields.h5",), "pipeline.figures.cg:inlet_harmonic"),
     Figure("fig3_13", "FEM inlet v_z at three phases", ("fem/nip.h5",), "pipeline.figures.fem:fig3_13"),
     Figure("fig3_14", "Axial velocity, contact pressure and relative density at the outlet at two times",
            ("fem/nip.h5",), "pipeline.figures.fem:fig3_14"),

@@ -49,6 +49,7 @@ FIGURE_KEYS = {
     "fig3_9": (_CG + ("device.screw.length", "device.planes.z1"), ("dem", "cg")),
     "fig3_10": (_CG, ("dem", "cg")),
     "fig3_11": (_CG, ("dem", "cg")),
+    "inlet_harmonic": (_CG, ("dem", "cg")),
     "fig3_13": (_FEM, ("dem", "cg", "fem")),
     "fig3_14": (_FEM, ("dem", "cg", "fem")),
     "fig3_15": (_FEM, ("dem", "cg", "fem")),

@@ -15,7 +15,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
 __all__ = ["plot_outlet_slice", "plot_phase_vz", "plot_cylindrical_profiles", "plot_plane_vx",
-           "plot_inlet_transfer", "fig3_7", "fig3_8", "fig3_9", "fig3_10", "fig3_11"]
+           "plot_inlet_transfer", "plot_inlet_harmonic", "fig3_7", "fig3_8", "fig3_9", "fig3_10", "fig3_11",
+           "inlet_harmonic"]
 
 CM = 100.0
 PLANE_COLOURS = ("tab:blue", "tab:red", "gold")
@@ -101,7 +102,8 @@ def plot_outlet_slice(out, *, particle_position, particle_velocity, particle_rad
 
 def plot_phase_vz(out, *, x, y, phase_times, velocity, mask, period, fractions=(0.0, 1 / 3, 2 / 3), caption="",
                   note=""):
-    """Fig. 3.8: phase-averaged v_z at t* = 0, T_S/3, 2T_S/3 (nearest phase snapshot; its t* in the title)."""
+    """Fig. 3.8: phase-averaged v_z at t* = 0, T_S/3, 2T_S/3 (nearest phase snapshot; its t* in the title): the
+    harmonic fit's reconstruction, or the bins of eq. 3.11 (``cg.phase_method``)."""
     fig = Figure(figsize=(15, 4.6))
     axs = fig.subplots(1, len(fractions))
     pt = np.asarray(phase_times)
@@ -137,21 +139,97 @@ def plot_cylindrical_profiles(out, *, z, v_r, v_phi, v_z, valid=None, planes=(),
     return _save(fig, out, note)
 
 
-def plot_plane_vx(out, *, times, velocity, planes_z, periods=None, plane_names=("z0", "z1", "z2"), caption="",
+def _harmonic_curve(coef, cov, t, omega, t_origin, dof):
+    """The fitted periodic part at times t and the half-width of its pointwise 95 % band."""
+    from scipy import stats
+
+    from coarse_grain.harmonic import design_matrix
+
+    c = np.asarray(coef, float)
+    K = (c.size - 1) // 2
+    X = design_matrix(np.asarray(t, float), omega, K, t_origin)
+    C = np.asarray(cov, float)[: c.size, : c.size]
+    var = np.einsum("ti,ij,tj->t", X, C, X)
+    return X @ c, stats.t.ppf(0.975, max(dof, 1)) * np.sqrt(np.maximum(var, 0.0))
+
+
+def plot_plane_vx(out, *, times, velocity, planes_z, signal=None, plane_names=("z0", "z1", "z2"), caption="",
                   note=""):
-    """Fig. 3.10: mean v_x(t) on the planes (velocity (nt, np, 3)); dominant FFT period in the legend."""
-    fig = Figure(figsize=(9, 4.5))
+    """Fig. 3.10: mean v_x(t) on the planes (velocity (nt, np, 3)) with, from ``signal`` (profiles.h5
+    ``screw_signal``), the harmonic fit at the screw frequency and its 95 % band; the legend gives the first
+    harmonic's amplitude with its interval, its p-value and whether it is resolved and stable across periods."""
+    fig = Figure(figsize=(10, 4.8))
     ax = fig.subplots()
     t = np.asarray(times)
+    lines = []
     for k, zp in enumerate(planes_z):
-        lab = f"{plane_names[k] if k < len(plane_names) else 'plane'} = {zp * CM:.2f} cm"
-        if periods is not None and periods[k] > 0:
-            lab += f", T = {periods[k]:.3f} s"
-        ax.plot(t, np.asarray(velocity)[:, k, 0] * CM, ".-", ms=2, lw=0.8, color=PLANE_COLOURS[k % 3], label=lab)
+        col = PLANE_COLOURS[k % 3]
+        name = plane_names[k] if k < len(plane_names) else "plane"
+        lab = f"{name} = {zp * CM:.2f} cm"
+        ax.plot(t, np.asarray(velocity)[:, k, 0] * CM, ".", ms=2, color=col, alpha=0.6)
+        if signal is not None and "coef" in signal:
+            a = signal["attrs"]
+            coef, cov = signal["coef"][k, 0], signal["band_cov"][k, 0]
+            fit, hw = _harmonic_curve(coef, cov, t, a["omega"], a["t_origin"], int(a["n_blocks"]) - 1)
+            ax.fill_between(t, (fit - hw) * CM, (fit + hw) * CM, color=col, alpha=0.25, lw=0)
+            ax.plot(t, fit * CM, "-", lw=1.4, color=col)
+            amp = float(np.hypot(coef[1], coef[2]))
+            pv = float(signal["p_value"][k, 0])
+            verdict = "resolved" if pv < float(a["alpha"]) else "not resolved"
+            stable = float(signal["stability_p"][k, 0]) >= 0.01
+            lab += (f": $A_1$ = {amp * CM:.3f} ± {float(signal['amplitude_ci'][k, 0]) * CM:.3f} cm/s, p = {pv:.2g} "
+                    f"({verdict}{'' if stable else ', changes between periods'})")
+            if "phase_lag_xy" in signal:
+                lines.append(f"{name}: φ(v_x) − φ(v_y) = {float(signal['phase_lag_xy'][k]):+.2f} ± "
+                             f"{float(signal['phase_lag_xy_ci'][k]):.2f} rad")
+        ax.plot([], [], ".-", color=col, label=lab)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("$v_x$ [cm/s]")
-    ax.legend(fontsize=8)
-    ax.set_title(caption or "mean $v_x$ on the planes", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    if lines:
+        ax.text(0.01, 0.02, "\n".join(lines + ["(+π/2: v_y leads by a quarter period, the thesis' clockwise "
+                                                 "screw)"]), transform=ax.transAxes, fontsize=7, va="bottom")
+    title = "mean $v_x$ on the planes"
+    if signal is not None and "coef" in signal:
+        title += (f"; fit at the screw frequency ({int(signal['attrs']['order'])} harmonics) with its 95 % band "
+                  f"(block jackknife)")
+    ax.set_title(caption + "\n" + title if caption else title, fontsize=9)
+    fig.tight_layout()
+    return _save(fig, out, note)
+
+
+def plot_inlet_harmonic(out, *, x, y, harmonic, mask, component=2, caption="", note=""):
+    """The first harmonic of the inlet velocity component (default v_z) at the screw frequency: a) amplitude,
+    b) phase (the time of its maximum as a fraction of T_S), nodes where it is not resolved hatched (Benjamini–
+    Hochberg at the fit's α), masked nodes blank."""
+    h = harmonic
+    a1, b1 = np.asarray(h.velocity)[1, ..., component], np.asarray(h.velocity)[2, ..., component]
+    amp = np.hypot(a1, b1)
+    frac = (np.arctan2(b1, a1) / (2 * np.pi)) % 1.0
+    res = np.asarray(h.velocity_resolved)[..., component]
+    valid = np.asarray(mask, bool)
+    X, Y = np.meshgrid(np.asarray(x) * CM, np.asarray(y) * CM)
+    fig = Figure(figsize=(12, 4.8))
+    axs = fig.subplots(1, 2)
+    name = "xyz"[component]
+    m0 = axs[0].pcolormesh(X, Y, _masked(amp * CM, valid), shading="nearest", cmap="viridis")
+    fig.colorbar(m0, ax=axs[0], label=f"$A_1(v_{name})$ [cm/s]", shrink=0.85)
+    m1 = axs[1].pcolormesh(X, Y, _masked(frac, valid), shading="nearest", cmap="twilight", vmin=0, vmax=1)
+    fig.colorbar(m1, ax=axs[1], label="time of the maximum [T_S]", shrink=0.85)
+    unresolved = (valid & ~res).astype(float)
+    for ax in axs:
+        if unresolved.any():
+            ax.contourf(X, Y, unresolved, levels=[0.5, 1.5], colors="none", hatches=["////"])
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [cm]")
+        ax.set_ylabel("y [cm]")
+    n_valid = int(valid.sum())
+    share = float(res[valid].mean()) if n_valid else 0.0
+    axs[0].set_title(f"a) amplitude of the first harmonic of $v_{name}$", fontsize=9)
+    axs[1].set_title(f"b) its phase; hatched: not resolved (resolved at {share:.0%} of {n_valid} nodes, "
+                     f"FDR {h.alpha:g})", fontsize=9)
+    if caption:
+        fig.suptitle(caption, fontsize=9)
     fig.tight_layout()
     return _save(fig, out, note)
 
@@ -242,9 +320,19 @@ def fig3_9(scene, root, out):
 
 
 def fig3_10(scene, root, out):
-    pl = _profiles(root)["planes"]
-    plot_plane_vx(out, times=pl["times"], velocity=pl["velocity"], planes_z=pl["z"], periods=pl["period"],
+    p = _profiles(root)
+    pl = p["planes"]
+    plot_plane_vx(out, times=pl["times"], velocity=pl["velocity"], planes_z=pl["z"], signal=p.get("screw_signal"),
                   caption=_caption(scene), note=figure_note(scene, "fig3_10", root))
+
+
+def inlet_harmonic(scene, root, out):
+    f = _inlet(root)
+    if f.harmonic is None:
+        raise ValueError("inlet_fields.h5 holds the bin average (cg.phase_method: bins): no harmonic fit to map")
+    valid = f.harmonic.mass_density[0] >= f.harmonic.mask_density
+    plot_inlet_harmonic(out, x=f.x, y=f.y, harmonic=f.harmonic, mask=valid, caption=_caption(scene),
+                        note=figure_note(scene, "inlet_harmonic", root))
 
 
 def fem_inlet_nodes(x_extent, y_extent, nx=61, ny=20):
