@@ -240,3 +240,14 @@ def test_a_stage_s_own_metrics_json_is_kept_and_a_stale_one_dropped(monkeypatch,
     mod.WRITE[0] = False                              # this run writes nothing: the earlier file is not merged in
     cli._run_stage("cg", scene, tmp_path / "r")
     assert "rich" not in json.loads((tmp_path / "r" / "cg" / "metrics.json").read_text())
+
+
+def test_check_reports_a_cg_settings_refusal(monkeypatch, tmp_path, capsys):
+    """The CG stage's own settings check is part of check (coarse_grain.stage.settings_from_scene().validate())."""
+    import coarse_grain.stage as cg
+
+    def refuse(scene):
+        raise cg.SettingsError("cg setting width=0.0 must be a finite positive number")
+    monkeypatch.setattr(cg, "settings_from_scene", refuse)
+    assert cli.main(["check", _write(tmp_path, _scene())]) == 2
+    assert "  - cg: got settings the CG stage refuses; cg setting width=0.0" in capsys.readouterr().err
