@@ -10,7 +10,8 @@
     rollcomp effects | schema       the effects registry / the scene reference as Markdown
 
 Exit codes: 0 success, 1 failure of a computation or a verification case, 2 bad input (scene, arguments, a stage
-that is not built yet).
+that is not built yet, an input file that is missing, incomplete or from a failed run), 130 / 143 stopped by SIGINT /
+SIGTERM (one line: where it stopped and how to resume; pipeline/interrupt.py).
 """
 from __future__ import annotations
 
@@ -449,7 +450,8 @@ def _version() -> str:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rollcomp", description="Roll-compaction simulation: screw-feeder DEM -> "
                                 "coarse graining -> FEniCSx Drucker-Prager Cap nip model.",
-                                epilog="Exit codes: 0 ok, 1 computation or verification failed, 2 bad input.")
+                                epilog="Exit codes: 0 ok, 1 computation or verification failed, 2 bad input, "
+                                "130/143 interrupted (SIGINT/SIGTERM).")
     p.add_argument("--results", default="results", help="root folder of the outputs (default: results)")
     p.add_argument("--version", action="version", version=f"rollcomp {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -519,34 +521,57 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def threading_is_main() -> bool:
-    import threading
+def _interrupted(args, signum: int, where: str = "", resume: str = "") -> int:
+    """One line for a command stopped by a signal (where, how to go on); the exit code 128 + signal."""
+    from .interrupt import Interrupted
 
-    return threading.current_thread() is threading.main_thread()
+    exc = Interrupted(signum, where, resume)
+    line = f"rollcomp {args.command}: {exc}"
+    scene = getattr(args, "scene", None)
+    if scene and args.command in (*STAGES, "run"):
+        line += f" (rerun: rollcomp {args.command} {scene})" if where or resume else \
+            f"; no output of the interrupted step was completed (rerun: rollcomp {args.command} {scene})"
+    _log(line)
+    return exc.exit_code
 
 
-def _terminate(signum, frame):
-    """SIGTERM (a killed Snakemake job, a time limit) unwinds like Ctrl-C, so writers remove their temporary files."""
-    raise KeyboardInterrupt(f"signal {signum}")
+def _is_stage_failure(exc) -> bool:
+    """A computation that stopped on its own guard (the DEM's overlap or non-finite watch): one line, exit 1."""
+    eng = sys.modules.get("dem.engine")
+    return eng is not None and isinstance(exc, eng.SimulationError)
 
 
 def main(argv=None) -> int:
-    import signal
-
     import h5py  # noqa: F401  -- before any dolfinx import: the dolfinx wheel's HDF5 otherwise breaks h5py
 
-    from .scene import SceneError
-
-    if threading_is_main():
-        signal.signal(signal.SIGTERM, _terminate)
+    from . import interrupt
 
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: 2 on usage errors, 0 on --help
         return int(exc.code or 0)
+    with interrupt.handling():  # SIGINT/SIGTERM: a clean stop, exit 130/143 (pipeline/interrupt.py)
+        code = _dispatch(args)
+        if code < 128 and interrupt.pending() is not None:   # the signal came as the command finished
+            return _interrupted(args, interrupt.pending(), "after the command had finished",
+                                "its outputs are complete")
+        return code
+
+
+def _dispatch(args) -> int:
+    from . import interrupt
+    from .scene import SceneError
+
     try:
         return int(args.func(args) or 0)
+    except interrupt.Interrupted as exc:
+        return _interrupted(args, exc.signum, exc.where, exc.resume)
+    except KeyboardInterrupt:
+        if interrupt.pending() is not None:
+            return _interrupted(args, interrupt.pending())
+        _log(f"rollcomp {args.command}: interrupted")
+        return 130
     except SceneError as exc:
         _log(str(exc))
         return 2
@@ -556,10 +581,12 @@ def main(argv=None) -> int:
     except ValueError as exc:  # input errors raised by the stages name key, value and what is allowed
         _log(f"rollcomp {args.command}: error: {exc}")
         return 2
-    except KeyboardInterrupt:
-        _log("interrupted")
-        return 130
-    except Exception:
+    except Exception as exc:
+        if interrupt.pending() is not None:   # an error that the signal caused on its way through compiled code
+            return _interrupted(args, interrupt.pending())
+        if _is_stage_failure(exc):
+            _log(f"rollcomp {args.command}: failed: {exc} (metrics.json has the status and the cause)")
+            return 1
         traceback.print_exc()
         return 1
 
