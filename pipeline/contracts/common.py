@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 from pathlib import Path
 from typing import Iterator
@@ -12,7 +13,7 @@ import numpy as np
 from ..provenance import git_commit, package_version, utc_now
 
 __all__ = ["ContractError", "atomic_h5", "open_contract", "write_provenance", "read_provenance",
-           "require_dataset"]
+           "require_dataset", "partial_path"]
 
 
 class ContractError(ValueError):
@@ -21,6 +22,26 @@ class ContractError(ValueError):
 
 def _tmp_path(path: Path) -> Path:
     return path.with_name(f".{path.name}.tmp-{os.getpid()}")
+
+
+def partial_path(path) -> Path:
+    """Where a checkpointed writer builds ``path`` across runs: ``.<name>.partial`` next to it (never complete)."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.partial")
+
+
+def _why_missing(path: Path) -> str:
+    """What the writing stage left instead of ``path``: its metrics.json status, a partial file to resume."""
+    why = ""
+    try:
+        m = json.loads((path.parent / "metrics.json").read_text())
+        if isinstance(m, dict) and m.get("status") not in (None, "ok"):
+            why += f"; its stage ended with status {m['status']!r} ({m.get('error') or 'see metrics.json'})"
+    except (OSError, ValueError):
+        pass
+    if partial_path(path).exists():
+        why += f"; {partial_path(path).name} is an unfinished run's: rerun that stage to resume it"
+    return why
 
 
 @contextlib.contextmanager
@@ -79,7 +100,7 @@ def open_contract(path, fmt: str, version: int) -> h5py.File:
     """Open ``path`` read-only and check it is a complete ``fmt`` file of ``version``; else :class:`ContractError`."""
     path = Path(path)
     if not path.exists():
-        raise ContractError(f"{path}: file not found (expected a {fmt} file)")
+        raise ContractError(f"{path}: file not found (expected a {fmt} file){_why_missing(path)}")
     try:
         f = h5py.File(path, "r")
     except (OSError, ValueError) as exc:

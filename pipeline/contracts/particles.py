@@ -19,15 +19,18 @@ mass           (N,)        float64   kg
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from .common import ContractError, atomic_h5, open_contract, read_provenance
+from ..provenance import utc_now
+from .common import ContractError, atomic_h5, open_contract, partial_path, read_provenance, write_provenance
 
-__all__ = ["FORMAT", "VERSION", "ParticlesWriter", "ParticlesFile", "Group", "read_particles"]
+__all__ = ["FORMAT", "VERSION", "ParticlesWriter", "PartialParticlesWriter", "partial_path", "ParticlesFile",
+           "Group", "read_particles"]
 
 FORMAT = "rollcomp.particles"
 VERSION = 1
@@ -107,6 +110,75 @@ class ParticlesWriter:
         else:
             self.abort()
         return False
+
+
+class PartialParticlesWriter(ParticlesWriter):
+    """A ``particles.h5`` built by a checkpointed run in :func:`partial_path` (``complete = false`` there).
+
+    :meth:`lengths` flushes the file and returns the number of snapshots and rows per series (what a checkpoint
+    records); ``resume=lengths`` reopens the partial file and cuts every series back to those lengths, so the run
+    continues as if it had never written past its checkpoint. :meth:`close` leaves the partial file for a resume;
+    :meth:`finish` marks it complete and renames it to ``path`` (the only way it gets the final name).
+    """
+
+    def __init__(self, path, scene_text: str = "", attrs: dict | None = None, resume: dict | None = None):
+        self.path = Path(path)
+        self.partial = partial_path(self.path)
+        self._closed = False
+        if resume is None:
+            self.partial.parent.mkdir(parents=True, exist_ok=True)
+            self._f = h5py.File(self.partial, "w")
+            write_provenance(self._f, FORMAT, VERSION, scene_text, attrs)
+            return
+        try:
+            self._f = h5py.File(self.partial, "r+")
+        except (OSError, ValueError) as exc:
+            raise ContractError(f"{self.partial}: cannot be reopened ({exc})") from None
+        try:
+            self._truncate(resume)
+        except BaseException:
+            self._f.close()
+            raise
+
+    def _truncate(self, lengths: dict) -> None:
+        for name in list(self._f):
+            if name not in lengths:
+                del self._f[name]
+        for name, (s, n) in lengths.items():
+            if name not in self._f:
+                raise ContractError(f"{self.partial}: series {name!r} of the checkpoint is missing")
+            g = self._f[name]
+            if g["times"].shape[0] < s or g["ids"].shape[0] < n or int(g["offsets"][s]) != n:
+                raise ContractError(f"{self.partial}: series {name!r} is shorter than the checkpoint's "
+                                    f"{s} snapshots / {n} rows")
+            g["times"].resize((s,))
+            g["offsets"].resize((s + 1,))
+            for key in _FIELDS:
+                g[key].resize((n,) + g[key].shape[1:])
+
+    def lengths(self) -> dict:
+        """{series: [snapshots, rows]} written so far, flushed to disk."""
+        self._f.flush()
+        return {name: [int(g["times"].shape[0]), int(g["ids"].shape[0])] for name, g in self._f.items()}
+
+    def finish(self) -> None:
+        """Mark the file complete and give it its final name."""
+        self._f.attrs["end_time"] = utc_now()
+        self._f.attrs["complete"] = True
+        self._f.close()
+        self._closed = True
+        os.replace(self.partial, self.path)
+
+    def close(self) -> None:
+        """Close, keeping the partial file (incomplete) for a resume."""
+        if not self._closed:
+            self._closed = True
+            self._f.close()
+
+    def abort(self) -> None:
+        """Close and delete the partial file."""
+        self.close()
+        self.partial.unlink(missing_ok=True)
 
 
 @dataclass
