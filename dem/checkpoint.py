@@ -3,6 +3,8 @@ RNG state, time, step) in one ``.npz``, written atomically (temporary file, then
 
 With the same setup and thread count, a resumed run reproduces the uninterrupted trajectory exactly (the lists, the
 displacement reference and the last build time are restored, so rebuilds happen at the same steps).
+A caller's own state (a scene runner's phase, monitors, series) rides in the same file as ``extra`` arrays
+(:func:`read_extra`), so engine and caller state are replaced together or not at all.
 """
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ import numpy as np
 
 from .materials import DemInputError
 
-__all__ = ["write_checkpoint", "read_checkpoint", "FORMAT"]
+__all__ = ["write_checkpoint", "read_checkpoint", "read_extra", "FORMAT"]
 
 FORMAT = "rollcomp.dem.checkpoint/1"
 _ARRAYS = ("position", "velocity", "omega", "force", "torque", "radius", "mass", "inertia", "material", "ids",
@@ -23,7 +25,8 @@ _SCALARS = ("t", "step", "inserted", "removed", "inserted_mass", "removed_mass",
             "_next_id", "_checkpoint_next")
 
 
-def write_checkpoint(sim, path) -> None:
+def write_checkpoint(sim, path, extra: dict | None = None) -> None:
+    """Write ``sim`` (and the caller's ``extra`` {name: array}) to ``path`` atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     data = {k: getattr(sim, k) for k in _ARRAYS}
@@ -35,10 +38,21 @@ def write_checkpoint(sim, path) -> None:
     meta.update(format=FORMAT, ins_done=sim._ins_done, ins_owed=sim._ins_owed, ins_last=sim._ins_last, rng=sim.rng.bit_generator.state, stats=sim.stats.tolist(),
                 threads=sim.nch, n=sim.n)
     data["meta"] = np.array(json.dumps(meta, default=float))
+    for k, a in (extra or {}).items():
+        data["extra_" + k] = np.asarray(a)
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
     with open(tmp, "wb") as fh:
         np.savez(fh, **data)
     os.replace(tmp, path)
+
+
+def read_extra(path) -> dict:
+    """The caller's ``extra`` arrays of the checkpoint at ``path`` ({} if none); DemInputError if unreadable."""
+    try:
+        with np.load(Path(path), allow_pickle=False) as z:
+            return {k[6:]: z[k] for k in z.files if k.startswith("extra_")}
+    except (OSError, ValueError, EOFError) as exc:
+        raise DemInputError(f"checkpoint {path}: cannot be read ({exc})") from None
 
 
 def read_checkpoint(cls, setup, path):

@@ -483,13 +483,14 @@ class Simulation:
                               f"{where}: the integration diverged (reduce dt){keep}")
 
     # ---------------------------------------------------------------- checkpoint / output
-    def checkpoint(self, path):
-        """Write the full state (incl. contact history and RNG state) atomically; see :mod:`dem.checkpoint`."""
+    def checkpoint(self, path, extra: dict | None = None):
+        """Write the full state (incl. contact history and RNG state) atomically, with the caller's ``extra``
+        arrays; see :mod:`dem.checkpoint`."""
         from .checkpoint import write_checkpoint  # noqa: PLC0415
         if path is None:
             raise DemInputError("checkpoint path is None: set DemSetup.checkpoint_path")
         self.sync_lists()
-        write_checkpoint(self, path)
+        write_checkpoint(self, path, extra)
 
     @classmethod
     def restart(cls, setup: DemSetup, path) -> "Simulation":

@@ -315,7 +315,8 @@ class DemSettings(_Model):
     threads: int = F(0, doc="Numba threads (0 = all available cores).", ge=0, le=1024)
     max_overlap: float = F(0.05, unit="r", doc="Stop the run if any overlap exceeds this fraction of the "
                                                "smaller radius.", gt=0, le=1)
-    checkpoint_interval: float = F(300.0, unit="s (wall)", doc="Wall-clock seconds between checkpoints.", gt=0)
+    checkpoint_interval: float = F(0.5, unit="s", doc="Simulated time between checkpoints of the DEM stage (a "
+                                                       "rerun resumes from the last one).", gt=0)
     engine: Literal["numba", "liggghts"] = F("numba", doc="DEM engine: the built-in Numba engine or LIGGGHTS.")
     loading: Loading = Field(default_factory=Loading)
     steady: SteadyState = Field(default_factory=SteadyState)

@@ -20,6 +20,12 @@ Phases (labels of ``pipeline.contracts.throughput.PHASES``):
 With ``ROLLCOMP_DEM_WALL_BUDGET`` (s) set, a run that exceeds that wall time stops at the next output interval
 (``status: stopped``) and writes what it has.
 
+Outputs appear under their final names only when the run ends (``status`` ok or stopped): particles.h5 is built in
+``.particles.h5.partial``, throughput.h5 at the end. Every ``dem.checkpoint_interval`` s of simulated time the run
+checkpoints (:mod:`dem.scenes.restart`) and a rerun resumes from the last checkpoint. A run that fails (the overlap
+guard, a non-finite value; ``status: failed``) or is interrupted (SIGINT/SIGTERM, :mod:`pipeline.interrupt`;
+``status: interrupted``) writes only metrics.json, with the cause in ``error``, and keeps its checkpoint.
+
 Every output interval Δt (s): mass-weighted mean v_z of the particles in the CG slab of z1 (``vz_inlet``),
 top-up, outlet removal (centres past z_out), leak check (a centre outside the device's
 free volume is removed and counted as lost: it crossed a wall), crossing count per plane, particle count and mass,
@@ -41,12 +47,14 @@ import numpy as np
 
 from dem.engine import Callback, DemSetup, Particles, Simulation, SimulationError
 from dem.contact import ContactModel
-from dem.materials import Material, MaterialTable
+from dem.materials import DemInputError, Material, MaterialTable
+from pipeline import interrupt as _interrupt
 from pipeline.progress import StageProgress
 
 from .b050h import B050HGeometry, b050h_geometry, inside_device
 from .monitors import CrossingCounter, SteadyStateDetector
 from .prefill import prefill, top_up
+from . import restart
 from .walls import DeviceWalls, build_device_walls
 
 __all__ = ["B050HRun", "materials_of", "PHASE_CODES"]
@@ -186,6 +194,8 @@ class B050HRun:
         if ob.size:
             self._ov[0] = max(self._ov[0], float(ob[0].max()))
             self._ov[1] = max(self._ov[1], float(ob[1].max()))
+        if _interrupt.pending() is not None:   # a signal: leave the engine's loop (run() stops cleanly)
+            return "stop"
 
     def _insert(self, sim, x, r):
         if len(x) == 0:
@@ -226,34 +236,86 @@ class B050HRun:
         return t + d.steady.max_transient_time + gather
 
     # ---------------------------------------------------------------- run
+    def _resumable(self, ck_path):
+        """The checkpoint's run state if this run can resume from it, else None (and a line saying why)."""
+        if not ck_path.exists():
+            return None
+        try:
+            return restart.load(ck_path, self)
+        except restart.ResumeRefused as exc:
+            self.log(f"dem[{self.scene.name}]: not resuming: {exc}; starting again at t = 0")
+            return None
+
+    def _resume_hint(self, ck_path, ck_last) -> str:
+        if ck_last is None:
+            return "no checkpoint yet: a rerun starts again at t = 0"
+        return f"a rerun resumes from the checkpoint at t = {ck_last:.4f} s ({ck_path})"
+
     def run(self) -> dict:
-        from pipeline.contracts.particles import ParticlesWriter  # noqa: PLC0415
+        """Run (or resume) the whole stage. A signal (pipeline.interrupt) is only recorded while it runs: the loop
+        leaves the engine at its next callback, and stops with Interrupted at the next output time."""
+        with _interrupt.deferred():
+            return self._run()
+
+    def _run(self) -> dict:
+        from pipeline.contracts.common import ContractError  # noqa: PLC0415
+        from pipeline.contracts.particles import PartialParticlesWriter  # noqa: PLC0415
         from pipeline.contracts.throughput import write_throughput  # noqa: PLC0415
 
         sc, d, g = self.scene, self.scene.dem, self.geom
         wall0 = time.perf_counter()
         self.outdir.mkdir(parents=True, exist_ok=True)
+        for name in ("particles.h5", "throughput.h5", "metrics.json"):   # a previous run's, superseded from now on
+            (self.outdir / name).unlink(missing_ok=True)
+        ck_path = self.outdir / restart.CHECKPOINT
+        self.restart_values = restart.dem_values(sc)
+        resume = self._resumable(ck_path)
+        _interrupt.check("before the first step", self._resume_hint(ck_path, resume and resume["meta"]["t"]))
         x, r = self._initial()
         self.walls.set_loading(0.0, d.loading.screw_speed_fraction)
-        sim = Simulation(self._setup(x, r))
-        self.counter.insert(sim.ids, sim.position[:, 2], sim.radius)
-        self.n_inserted = sim.n
-        self.m_inserted = float(sim.mass.sum())
+        setup = self._setup(x, r)
+        if resume is not None:
+            try:
+                sim = Simulation.restart(setup, ck_path)
+                writer = PartialParticlesWriter(self.outdir / "particles.h5", resume=resume["meta"]["particles"])
+            except (DemInputError, ContractError) as exc:
+                self.log(f"dem[{sc.name}]: not resuming: {exc}; starting again at t = 0")
+                resume = None
+        if resume is None:
+            ck_path.unlink(missing_ok=True)
+            sim = Simulation(setup)
+            self.counter.insert(sim.ids, sim.position[:, 2], sim.radius)
+            self.n_inserted = sim.n
+            self.m_inserted = float(sim.mass.sum())
+            writer = PartialParticlesWriter(self.outdir / "particles.h5", scene_text=sc.source_text,
+                                            attrs={"scene": sc.name, "cg_planes": self.cg_planes.tolist(),
+                                                   "cg_half_width": self.cg_half, "dt": self.dt})
+            self._event("loading", 0.0, mode=d.loading.mode, particles=sim.n)
+            phase = "loading"
+            t_transient = t_steady = t_gather = t_end = phase_origin = None
+            steady_reached = False
+            detector = None
+            next_full = 0.0
+            n_plane_sum = 0
+            n_all_sum = 0
+            n_plane_snaps = 0
+            t_resumed = ck_last = None
+        else:
+            st = restart.restore(self, resume)
+            (phase, t_transient, t_steady, t_gather, t_end, phase_origin, steady_reached, next_full, n_plane_sum,
+             n_all_sum, n_plane_snaps) = (st[k] for k in restart.LOCALS)
+            detector = st["detector"]
+            if phase != "loading":
+                self.walls.set_operational(t_transient)
+            wall0 -= resume["meta"]["wall_elapsed"]
+            t_resumed = ck_last = sim.t
+            self._event("resumed", sim.t, phase=phase, checkpoint=ck_path.name)
         self.sim = sim
-        self._event("loading", 0.0, mode=d.loading.mode, particles=sim.n)
+        _interrupt.check(f"at t = {sim.t:.4f} s, before the first step", self._resume_hint(ck_path, ck_last))
         cbs = [Callback(self.overlap_every, self._overlap_cb)]
-        writer = ParticlesWriter(self.outdir / "particles.h5", scene_text=sc.source_text,
-                                 attrs={"scene": sc.name, "cg_planes": self.cg_planes.tolist(),
-                                        "cg_half_width": self.cg_half, "dt": self.dt})
-        phase = "loading"
-        t_transient = t_steady = t_gather = t_end = phase_origin = None
-        steady_reached = False
-        detector = None
-        next_full = 0.0
-        n_plane_sum = 0
-        n_all_sum = 0
-        n_plane_snaps = 0
-        status, error = "ok", None
+        ck_every = d.checkpoint_interval
+        ck_next = (math.floor(sim.t / ck_every + 1e-9) + 1) * ck_every
+        status, error, stop = "ok", None, None
         bar = StageProgress(self._expected_end(0.0, "loading"), stage="DEM", flag=self.progress)
         outer_log = self.log
         self.log = lambda msg: bar.above(outer_log, msg)     # event lines above the bar, not through it
@@ -265,6 +327,7 @@ class B050HRun:
                 sim.run(t_next, callbacks=cbs, progress="off")   # the stage's one display is `bar`
                 self._overlap_cb(sim)
                 t = sim.t
+                _interrupt.check(f"at t = {t:.4f} s ({PHASE_LABELS[phase]})", self._resume_hint(ck_path, ck_last))
                 bar.update(t, PHASE_LABELS[phase], f"{sim.n} particles")
                 # --- exchange: outlet, leaks, top-up
                 out = sim.position[:, 2] > g.z_out
@@ -343,13 +406,31 @@ class B050HRun:
                     status = "stopped"
                     self._event("stopped_wall_budget", t, phase=phase, budget_s=self.wall_budget)
                     break
+                if t >= ck_next - 0.5 * self.dt:
+                    restart.save(ck_path, self, sim, writer, dict(
+                        phase=phase, t_transient=t_transient, t_steady=t_steady, t_gather=t_gather, t_end=t_end,
+                        phase_origin=phase_origin, steady_reached=steady_reached, next_full=next_full,
+                        n_plane_sum=n_plane_sum, n_all_sum=n_all_sum, n_plane_snaps=n_plane_snaps,
+                        detector=detector), time.perf_counter() - wall0)
+                    ck_last = t
+                    ck_next = (math.floor(t / ck_every + 1e-9) + 1) * ck_every
+                    self.log(f"dem[{sc.name}]: t = {t:.4f} s: checkpoint ({PHASE_LABELS[phase]})")
         except SimulationError as exc:
             status, error = "failed", str(exc)
-            self._event("failed", sim.t, cause=str(exc))
+            self.events.append({"event": "failed", "t": float(sim.t), "cause": str(exc)})
+        except _interrupt.Interrupted as exc:
+            if not exc.where:   # raised by a second signal: say where all the same
+                exc = _interrupt.Interrupted(exc.signum, f"at t = {sim.t:.4f} s ({PHASE_LABELS[phase]})",
+                                             self._resume_hint(ck_path, ck_last))
+            status, error, stop = "interrupted", str(exc), exc
+            self.events.append({"event": "interrupted", "t": float(sim.t), "signal": exc.signum})
         finally:
             bar.close(done=t_end is not None and sim.t >= t_end - 1e-6 * self.out_dt)   # reached its end
             self.log = outer_log
-            writer.close()
+            if status not in ("ok", "stopped"):   # failed, interrupted, or an error on its way out: no contract
+                writer.close()                    # the partial particles file stays for a resume
+        if status in ("ok", "stopped"):
+            writer.finish()
             S = self.series
             extra = {k: np.asarray(v, float) for k, v in S.extra.items()}
             write_throughput(self.outdir / "throughput.h5", plane_z=self.planes,
@@ -362,7 +443,13 @@ class B050HRun:
         metrics = self._metrics(status, error, steady_reached, t_transient, t_steady, t_gather, t_end,
                                 n_plane_sum, n_all_sum, n_plane_snaps, time.perf_counter() - wall0)
         metrics["phase_origin"] = phase_origin
+        metrics["resumed_from_t"] = t_resumed
+        metrics["checkpoint_t"] = None if status == "ok" else ck_last
         _write_json_atomic(self.outdir / "metrics.json", metrics)
+        if status == "ok":   # the outputs are complete: the checkpoint has served
+            ck_path.unlink(missing_ok=True)
+        if stop is not None:
+            raise stop
         if status == "failed":
             raise SimulationError(error)
         return metrics
