@@ -39,6 +39,7 @@ class FieldFiles:
         self.vtx = VTXWriter(flow.comm, str(outdir / "velocity.bp"), [flow.u], engine="BP4")
         self.xdmf = XDMFFile(flow.comm, str(outdir / "fields.xdmf"), "w")
         self.xdmf.write_mesh(flow.mesh)
+        self._last_t = None
 
     def _project_pressure(self):
         import dolfinx.fem.petsc
@@ -49,6 +50,11 @@ class FieldFiles:
         b.destroy()
 
     def write(self, t: float) -> None:
+        """The fields at time ``t``; a time not after the last one written is skipped (the run's last step is
+        written by the step callback and again at the end; XDMF cannot hold one time twice)."""
+        if self._last_t is not None and t <= self._last_t:
+            return
+        self._last_t = t
         self.vtx.write(t)
         self._project_pressure()
         self.xdmf.write_function(self.flow.rho, t)

@@ -36,6 +36,7 @@ def test_fields_written_per_time_step(tmp_path):
     ff.write(0.1)
     flow.rho.x.array[:] = 0.5
     ff.write(0.2)
+    ff.write(0.2)                      # the last step again (the run's end): skipped, not a second entry
     ff.close()
     assert (tmp_path / "velocity.bp").is_dir()
     xdmf = (tmp_path / "fields.xdmf").read_text()
