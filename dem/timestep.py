@@ -8,7 +8,7 @@
 Limits (defaults of :class:`dem.engine.DemSetup`, documented in docs/dem-engine.md):
 dt ≤ ``RAYLEIGH_FRACTION`` · t_R (0.6) and dt ≤ ``HERTZ_FRACTION`` · t_H (0.15, i.e. ≥ ~7 steps per contact at
 v_max). Why 0.6: a LIGGGHTS bed of the Table 3.2 particles (t_R = 1.75e-6 s) was stable at dt = 1e-6 s (0.57 t_R)
-and lost most particles at 5e-6 s (2.9 t_R) (docs/scene-b050h); smaller fractions buy accuracy, which is a
+and lost most particles at 5e-6 s (2.9 t_R) (the B050H bed on LIGGGHTS; docs/dem-engine.md, time-step guard); smaller fractions buy accuracy, which is a
 trade-off to measure, not a stability requirement. A larger dt is refused with
 :class:`TimeStepError` (both times and a dt that works in the message) unless the scene overrides it explicitly.
 """
