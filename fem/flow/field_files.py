@@ -12,10 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["FieldFiles", "FIELD_FILES"]
-
-#: what the FEM writes into its output folder (the data contract's list)
-FIELD_FILES = ("velocity.bp", "fields.xdmf", "fields.h5")
+__all__ = ["FieldFiles"]
 
 
 class FieldFiles:
