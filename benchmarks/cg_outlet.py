@@ -3,7 +3,9 @@
 Target (issue 5): ≤ 30 s on 2 cores. Synthetic particles fill the screw casing (r < R_C = 1.95 cm) along
 0 ≤ z ≤ 0.21 m and turn with the screw between snapshots (a rotation about z and an axial drift), so each snapshot
 is fresh data of the real size. Prints the wall time of the CG call, the time of the data generator alone (which
-the CG call includes, since it consumes the generator) and their difference.
+the CG call includes, since it consumes the generator) and their difference, then the time of the phase average
+of the stage (the harmonic fit of every field with its jackknife errors, and the bins of eq. 3.11) on those
+fields: the CG stage's cost is the sum.
 
     .venv/bin/python benchmarks/cg_outlet.py [--snapshots 625] [--particles 80000] [--threads 2]
 """
@@ -23,6 +25,7 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--kernel", default="lucy")
     ap.add_argument("--mode", default="plane")
+    ap.add_argument("--harmonics", type=int, default=1)
     a = ap.parse_args(argv)
 
     import numba
@@ -71,6 +74,17 @@ def main(argv=None):
     print(f"  data generation alone          {t_gen:8.2f} s")
     print(f"  coarse graining                {t_all - t_gen:8.2f} s   (target <= 30 s for the whole)")
     print(f"  mean particles per node (count) {f.count.mean():.1f}, max density {f.mass_density.max():.0f} kg/m^3")
+    from coarse_grain.stage import CGSettings, inlet_fields_from_snapshots_of
+
+    n_per = int(a.snapshots * dt / (2 * math.pi / omega) + 1e-9)
+    for method in ("harmonic", "bins"):
+        st = CGSettings(n_periods=n_per, phase_method=method, harmonics=a.harmonics, chamber_width=None)
+        t0 = time.perf_counter()
+        inlet_fields_from_snapshots_of(st, f, t_ref=0.0)
+        t_ph = time.perf_counter() - t0
+        print(f"  phase average, {method:8s} ({n_per} periods{', K = %d' % a.harmonics if method == 'harmonic' else ''})"
+              f" {t_ph:6.2f} s   -> CG + phase average, data generation included: {t_all + t_ph:6.2f} s "
+              f"(target <= 30 s)")
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ from .phase import RULES, bins_from_spacing, phase_average
 from .profiles import write_profiles
 
 __all__ = ["CGSettings", "SettingsError", "settings_from_scene", "run", "run_files", "run_dumps", "crossing_throughput",
-           "inlet_fields_from_snapshots"]
+           "inlet_fields_from_snapshots", "inlet_fields_from_snapshots_of", "PHASE_METHODS"]
 
 
 class SettingsError(ValueError):
@@ -59,7 +59,7 @@ class CGSettings:
     phase_bins: int | None = None            # default round(T_S/Δt)
     phase_rule: str = "linear"               # off-grid output times (coarse_grain.phase)
     phase_method: str = "harmonic"          # "harmonic" (coarse_grain.harmonic) or "bins" (eq. 3.11)
-    harmonics: int = 2                       # K, harmonic method
+    harmonics: int = 1                       # K, harmonic method
     trend: bool = False                      # linear drift term, harmonic method
     significance: float = 0.05               # α of the first-harmonic test
     blocks_per_period: int = 4               # jackknife blocks per T_S
@@ -149,6 +149,16 @@ def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | 
     g = settings.grid()
     snaps = coarse_grain(g, snapshots, kernel=settings.kernel, width=settings.width, mode=settings.mode,
                          slab_thickness=settings.slab_thickness)
+    return inlet_fields_from_snapshots_of(settings, snaps, t_ref, t_start)
+
+
+def inlet_fields_from_snapshots_of(settings: CGSettings, snaps, t_ref: float | None = None,
+                                   t_start: float | None = None):
+    """The phase average of already coarse-grained snapshot fields (``SnapshotFields``); see
+    :func:`inlet_fields_from_snapshots`."""
+    from pipeline.contracts.inlet_fields import InletFields
+
+    g = settings.grid()
     if settings.phase_method == "harmonic":
         return _harmonic_inlet(settings, snaps, t_ref, t_start) + (None,)
     pa = phase_average(snaps.times, snaps.mass_density, snaps.momentum_density, period=settings.period,
@@ -507,7 +517,7 @@ def _screw_signal(settings: CGSettings, ts: dict, valid, thr, t_ref: float, t_en
 def _inlet_harmonic_metrics(settings: CGSettings, fields, snaps, t_ref: float, t_end: float, origin: float) -> dict:
     """Share of the inlet nodes whose velocity's first harmonic is resolved, and the cross-validated order."""
     h = fields.harmonic
-    valid = fields.mask.all(axis=0)
+    valid = h.mass_density[0] >= h.mask_density     # nodes whose mean density carries a velocity
     n = int(valid.sum())
     out = {"order": h.order, "n_blocks": h.n_blocks, "alpha": h.alpha, "valid_nodes": n}
     for c, name in enumerate(COMPONENTS):

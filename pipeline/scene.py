@@ -361,8 +361,9 @@ class CgSettings(_Model):
                                                                    "the screw frequency to every snapshot "
                                                                    "(coarse_grain/harmonic.py), or eq. 3.11's "
                                                                    "phase bins.")
-    harmonics: int = F(2, doc="Harmonics K of the screw frequency in the harmonic phase average; must stay below "
-                              "the Nyquist limit T_S/(2 dem.output_interval).", ge=1, le=50)
+    harmonics: int = F(1, doc="Harmonics K of the screw frequency in the harmonic phase average; must stay below "
+                              "the Nyquist limit T_S/(2 dem.output_interval). Each harmonic adds about as much "
+                              "noise as the mean (docs/coarse-graining.md).", ge=1, le=50)
     trend: bool = F(False, doc="Fit a linear drift over the window with the harmonics (harmonic method).")
     significance: float = F(0.05, doc="Level α of the test of the first harmonic: 'resolved' where its p-value "
                                       "is below α (node maps: false-discovery rate α).", gt=0, lt=0.5)

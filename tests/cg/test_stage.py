@@ -143,7 +143,7 @@ def test_screw_signal_at_the_known_frequency(stage_out):
         assert s["v_x"][k]["stable"]
         assert not s["throughput"][k]["resolved"]
     p = read_profiles(out / "profiles.h5")["screw_signal"]
-    assert p["coef"].shape == (3, 3, 5) and p["p_value"].shape == (3, 3)
+    assert p["coef"].shape == (3, 3, 3) and p["p_value"].shape == (3, 3)
     h = m["inlet_harmonic"]
-    assert h["order"] == 2 and 0 <= h["v_z_resolved_fraction"] <= 1
+    assert h["order"] == 1 and 0 <= h["v_z_resolved_fraction"] <= 1
     assert h["cross_validation"]["orders"][0] == 0
