@@ -502,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                     "(rungs already in the study folder are read back, not rerun)")
     st.add_argument("--docs", default=None, help="also write the Markdown table to this path")
     st.add_argument("--splice", default=None, help="write this scene's generated part (tables, plots, CSV copy) "
-                    "into this Markdown file between its BEGIN/END GENERATED markers (docs/accuracy-cost.md)")
+                    "into this Markdown file between its BEGIN/END GENERATED markers (docs/accuracy-cost-tables.md)")
     st.add_argument("--img", default=None, help="folder of the copied plots and CSV (default: <splice dir>/img)")
     st.add_argument("--no-run", action="store_true", help="run no rung: rebuild the CSV, plots and tables from the "
                     "finished rungs in the study folder")
