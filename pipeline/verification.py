@@ -9,7 +9,7 @@ without running a case. It cannot drift from the code:
 * ``rollcomp verify`` compares what ``run_cases`` returned with the catalogue (:meth:`Catalogue.compare`): a
   catalogued case that did not run, or an uncatalogued one that did, is a failed case.
 
-Lower floor: imports nothing of the stages, so they may import it.
+Ground floor: imports no stage, so the stages may import it.
 """
 from __future__ import annotations
 
