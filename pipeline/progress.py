@@ -89,6 +89,7 @@ class StageProgress:
         self.t, self.phase, self.info = self.t0, "", ""
         self._next_line = self.wall0 + self.every
         self._last_draw = -math.inf
+        self._logged_t = None
         self._closed = False
 
     # ------------------------------------------------------------------ state
@@ -152,7 +153,7 @@ class StageProgress:
             self._draw(self.clock())
             self.stream.write("\n")
             self.stream.flush()
-        elif self.mode == "log" and done:
+        elif self.mode == "log" and done and self._logged_t != self.t:   # not the last line again
             self._line(final=True)
         self._closed = True
 
@@ -161,6 +162,7 @@ class StageProgress:
         return f"{self.stage} {self.phase}".strip()
 
     def _line(self, final: bool = False) -> None:
+        self._logged_t = self.t
         f = self.fraction
         tail = "done" if final else f"ETA {format_duration(self.eta())}"
         extra = f", {self.info}" if self.info else ""

@@ -67,7 +67,19 @@ def test_log_lines_are_bounded(monkeypatch):
     lines = out.getvalue().splitlines()
     assert 3 + 890 // 30 - 2 <= len(lines) <= 3 + 890 // 30 + 1   # one per 30 s, one per phase change, one at the end
     assert "\r" not in out.getvalue()
-    assert lines[-1].startswith("DEM gathering: t = 0.89/0.89 s (100 %)") and lines[-1].endswith("done")
+    assert lines[-1].startswith("DEM gathering: t = 0.89/0.89 s (100 %)")
+    assert len({line.split(" s (")[0] for line in lines}) == len(lines)     # no time logged twice
+
+
+def test_log_line_per_update_ends_without_a_repeat():
+    out, clock = io.StringIO(), Clock()
+    p = StageProgress(0.9, stage="FEM", flag="log", stream=out, clock=clock, every=0.0)   # the FEM: one per period
+    for k in (1, 2, 3):
+        clock.t += 3.0
+        p.update(0.3 * k, f"period {k}")
+    p.close(done=True)
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 3 and lines[-1].startswith("FEM period 3: t = 0.9/0.9 s (100 %)")
 
 
 def test_mode_rule(monkeypatch):
