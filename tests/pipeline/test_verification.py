@@ -61,3 +61,9 @@ def test_verify_list_runs_nothing_and_prints_every_case(capsys):
     for modname in MODULES:
         for c in catalogue_of(modname):
             assert f"| `{c.name}` | {c.quantity} |" in out
+
+
+def test_verify_list_fails_on_a_missing_module(monkeypatch, capsys):
+    monkeypatch.setitem(cli.VERIFY, "cg", ("no_such_verify_module",))
+    assert cli.main(["verify", "cg", "--list"]) == 1
+    assert "no_such_verify_module" in capsys.readouterr().err
