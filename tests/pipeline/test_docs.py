@@ -94,15 +94,24 @@ def test_every_named_docs_path_exists():
     assert not missing, "\n".join(sorted(set(missing)))
 
 
+def _slug(heading):
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lstrip("#").strip().lower()).replace(" ", "-")
+
+
 def test_relative_links_in_docs_exist():
-    """Markdown links between pages (e.g. `[x](fem-flow.md)`, `![](img/a.png)`) point at files that exist."""
+    """Markdown links between pages (e.g. `[x](fem-flow.md#mass)`, `![](img/a.png)`) point at files, and at headings,
+    that exist."""
     bad = []
     for page in list(_pages(include_notes=True)) + [ROOT / "README.md"]:
-        for target in re.findall(r"\]\(([^)\s#]+)(?:#[^)]*)?\)", page.read_text()):
+        for target, anchor in re.findall(r"\]\(([^)\s#]*)(?:#([^)\s]*))?\)", page.read_text()):
             if re.match(r"[a-z]+:", target):
                 continue
-            if not (page.parent / target).exists():
+            path = page.parent / target if target else page
+            if not path.exists():
                 bad.append(f"{page.relative_to(ROOT)}: {target}")
+            elif anchor and path.suffix == ".md" and anchor not in {_slug(h) for _, h in _headings(path.read_text())}:
+                bad.append(f"{page.relative_to(ROOT)}: {target}#{anchor}")
     assert not bad, "\n".join(bad)
 
 
