@@ -161,6 +161,32 @@ def _stat_id(path: Path):
     return st.st_ino, st.st_mtime_ns, st.st_size
 
 
+#: the contracts each stage writes (removed when a run of it fails or is interrupted: never a stale one downstream)
+OUTPUTS = {"dem": ("particles.h5", "throughput.h5"), "cg": ("inlet_fields.h5", "profiles.h5"), "fem": ("nip.h5",)}
+
+
+def _stage_stopped(stage: str, out: Path, exc: BaseException, metrics_before):
+    """A stage that failed or was interrupted leaves none of its contracts under their final names and a
+    metrics.json saying why (unless it wrote its own in this run). Returns the exception to raise: an interruption
+    that its stage did not place gets where and how to go on (the stage's checkpoint.npz, if it keeps one)."""
+    from .interrupt import Interrupted, pending
+
+    interrupted = isinstance(exc, KeyboardInterrupt) or pending() is not None
+    if not interrupted and isinstance(exc, (ValueError, UsageError, SystemExit)):
+        return exc   # input refused (exit 2): the stage did no work, its earlier outputs stand
+    for name in OUTPUTS.get(stage, ()):
+        (out / name).unlink(missing_ok=True)
+    status = "interrupted" if interrupted else "failed"
+    if isinstance(exc, Interrupted) and not exc.where:
+        ck = out / "checkpoint.npz"
+        exc = Interrupted(exc.signum, f"during the {stage} stage",
+                          f"a rerun resumes from its checkpoint ({ck})" if ck.exists() else "a rerun starts it again")
+    if _stat_id(out / "metrics.json") in (None, metrics_before):
+        _write_json(out / "metrics.json", {"status": status, "error": str(exc) or type(exc).__name__,
+                                           "stage": stage})
+    return exc
+
+
 def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
     from .interrupt import check
 
@@ -172,13 +198,19 @@ def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     before = _stat_id(out / "metrics.json")
     t0 = time.perf_counter()
-    if stage == "dem":
-        metrics = mod.run(scene, out, **kw)
-    elif stage == "cg":
-        metrics = mod.run(scene, out, dem_dir=root / "dem", **kw)
-    else:
-        inlet = root / "cg" / "inlet_fields.h5"
-        metrics = mod.run(scene, out, inlet=inlet if scene.effects.fem.inlet == "cg" else None, **kw)
+    try:
+        if stage == "dem":
+            metrics = mod.run(scene, out, **kw)
+        elif stage == "cg":
+            metrics = mod.run(scene, out, dem_dir=root / "dem", **kw)
+        else:
+            inlet = root / "cg" / "inlet_fields.h5"
+            metrics = mod.run(scene, out, inlet=inlet if scene.effects.fem.inlet == "cg" else None, **kw)
+    except BaseException as exc:
+        stopped = _stage_stopped(stage, out, exc, before)
+        if stopped is exc:
+            raise
+        raise stopped from None
     metrics = dict(metrics or {})
     metrics.setdefault("wall_time_s", time.perf_counter() - t0)
     # every run leaves this run's metrics (the workflow and the report read them): what the stage wrote to

@@ -9,11 +9,13 @@ signal raises at once even there. :class:`Interrupted` is a ``KeyboardInterrupt`
 CLI prints: where the stage stopped and how to resume.
 
 Handlers are active only inside :func:`handling` (the CLI wraps each command in it; the previous handlers come back
-after), so a stage called from Python keeps Python's default behaviour.
+after), so a stage called from Python keeps Python's default behaviour. PETSc (the FEM) would replace them with its
+own, which aborts through MPI: ``handling`` adds ``-no_signal_handler`` to ``PETSC_OPTIONS`` before PETSc starts.
 """
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import threading
 
@@ -91,6 +93,9 @@ def handling():
         yield
         return
     old = {s: signal.getsignal(s) for s in _SIGNALS}
+    petsc = os.environ.get("PETSC_OPTIONS", "")
+    if "-no_signal_handler" not in petsc:
+        os.environ["PETSC_OPTIONS"] = f"{petsc} -no_signal_handler".strip()
     _state.update(signum=None, defer=0, active=True)
     for s in _SIGNALS:
         signal.signal(s, _handler)

@@ -22,9 +22,10 @@ ENV = dict(os.environ, NUMBA_NUM_THREADS="1")
 CONTRACTS = ("particles.h5", "throughput.h5")
 
 
-def _scene(tmp: Path, name: str, **dem) -> Path:
+def _scene(tmp: Path, name: str, fem_inlet: str = "cg", **dem) -> Path:
     d = yaml.safe_load((ROOT / "scenes" / "tiny.yaml").read_text())
     d["name"] = name
+    d.setdefault("effects", {}).setdefault("fem", {})["inlet"] = fem_inlet
     d["dem"]["loading"]["max_time"] = 0.04
     d["dem"]["steady"]["max_transient_time"] = 0.04
     d["dem"].update(full_snapshot_interval=0.02, checkpoint_interval=0.02, gathering_periods=1, **dem)
@@ -33,24 +34,34 @@ def _scene(tmp: Path, name: str, **dem) -> Path:
     return path
 
 
-def _rollcomp(results, *args, signal_at=None, sig=signal.SIGINT):
-    """Run `rollcomp --results RESULTS ARGS`; send ``sig`` at the first stderr line containing ``signal_at``.
-    Returns (exit code, stderr lines without the progress lines)."""
+def _rollcomp(results, *args, signal_at=None, sig=signal.SIGINT, signal_on_file=None):
+    """Run `rollcomp --results RESULTS ARGS`; send ``sig`` at the first stderr line containing ``signal_at`` (or
+    once the file ``signal_on_file`` exists). Returns (exit code, stderr lines without the progress lines)."""
     p = subprocess.Popen([*ROLLCOMP, "--results", str(results), *map(str, args)], cwd=ROOT, env=ENV,
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     watchdog = threading.Timer(240, p.kill)
     watchdog.start()
-    lines, sent = [], False
+    lines, sent = [], []
+
+    def watch_file():
+        while p.poll() is None and not sent:
+            if signal_on_file.exists():
+                p.send_signal(sig)
+                sent.append(True)
+            threading.Event().wait(0.05)
+
+    if signal_on_file is not None:
+        threading.Thread(target=watch_file, daemon=True).start()
     try:
         for line in p.stderr:
             lines.append(line.rstrip("\n"))
             if signal_at is not None and not sent and signal_at in line:
                 p.send_signal(sig)
-                sent = True
+                sent.append(True)
         rc = p.wait()
     finally:
         watchdog.cancel()
-    assert signal_at is None or sent, f"no line with {signal_at!r} came:\n" + "\n".join(lines)
+    assert (signal_at is None and signal_on_file is None) or sent, "no signal sent:\n" + "\n".join(lines)
     return rc, [ln for ln in lines if ", elapsed " not in ln]   # less the progress lines
 
 
@@ -144,3 +155,17 @@ def test_failed_dem_writes_no_contract_and_resumes_into_the_same_failure(tmp_pat
     assert any("dem.max_overlap: 0.1 -> 0.6" in ln for ln in lines3), "\n".join(lines3)
     _assert_stopped(rc3, lines3, 143, "interrupted by SIGTERM")
     _assert_nothing_complete(out)
+
+
+def test_interrupted_fem_stops_cleanly_after_its_first_checkpoint(tmp_path):
+    """PETSc would catch SIGTERM itself and abort through MPI; the FEM (uniform inlet: no DEM needed) stops like the
+    DEM."""
+    scene = _scene(tmp_path, "tinyfem", fem_inlet="uniform")
+    results = tmp_path / "results"
+    out = results / "tinyfem" / "fem"
+    rc, lines = _rollcomp(results, "fem", scene, sig=signal.SIGTERM, signal_on_file=out / "checkpoint.npz")
+    assert rc == 143, "\n".join(lines)
+    assert not any("Traceback" in ln or "PETSC ERROR" in ln for ln in lines), "\n".join(lines)
+    assert lines[-1].startswith("rollcomp fem: interrupted by SIGTERM") and "resumes from its checkpoint" in lines[-1]
+    assert not (out / "nip.h5").exists()
+    assert json.loads((out / "metrics.json").read_text())["status"] == "interrupted"
