@@ -39,7 +39,7 @@ import numpy as np
 from scipy import stats
 
 __all__ = ["HarmonicError", "HarmonicFit", "harmonic_fit", "design_matrix", "nyquist_order", "cross_validate_order",
-           "linearised_velocity", "benjamini_hochberg", "jackknife_stderr", "MIN_PERIODS"]
+           "linearised_velocity", "benjamini_hochberg", "jackknife_stderr", "group_replicates", "MIN_PERIODS"]
 
 #: shortest window the fit accepts, in screw periods
 MIN_PERIODS = 2.0
@@ -209,6 +209,28 @@ def harmonic_fit(times, values, *, omega: float, order: int, t_ref: float = 0.0,
     cov = (B - 1) / B * np.einsum("jas,jbs->abs", d, d)
     return HarmonicFit(float(omega), float(t_ref), int(order), t_mid, beta.reshape((p,) + shape),
                        cov.reshape((p, p) + shape), B, int(t.size), reps.reshape((B, p) + shape))
+
+
+def group_replicates(times, values, *, omega: float, order: int, t_ref: float = 0.0, groups: int = 4,
+                     trend: bool = False) -> np.ndarray:
+    """Delete-a-group jackknife fits: the window cut into ``groups`` contiguous parts of equal length, the fit
+    repeated without each part in turn. Returns the periodic coefficients (G, 2K + 1, *shape). A quantity θ
+    computed from each (e.g. an FEM run on that inlet) has the jackknife variance (G − 1)/G Σ_g (θ_g − θ̄)², with
+    G − 1 degrees of freedom: the way to carry the DEM sampling noise through a model too costly to run B times."""
+    t = np.asarray(times, float)
+    y = np.asarray(values, float)
+    Y = y.reshape(t.size, -1)
+    if not (isinstance(groups, (int, np.integer)) and 2 <= groups <= t.size // 4):
+        raise HarmonicError(f"groups={groups!r} must be an integer between 2 and n/4 = {t.size // 4}")
+    t_mid = 0.5 * (t[0] + t[-1]) if trend else None
+    X = design_matrix(t, omega, order, t_ref, t_mid)
+    dt = float(np.median(np.diff(t)))
+    g = np.minimum(np.floor((t - t[0] + 0.5 * dt) / ((t[-1] - t[0] + dt) / groups)).astype(int), groups - 1)
+    out = []
+    for j in range(groups):
+        m = g != j
+        out.append(np.linalg.lstsq(X[m], Y[m], rcond=None)[0][: 1 + 2 * order])
+    return np.stack(out).reshape((groups, 1 + 2 * order) + y.shape[1:])
 
 
 def jackknife_stderr(full, replicates, wrap: bool = False) -> np.ndarray:

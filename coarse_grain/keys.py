@@ -124,10 +124,10 @@ class InletInterpolator:
     the two neighbouring phase snapshots (periodically wrapping from the last to the first). Space: Keys
     bicubic.
     ``outside``: ``"raise"`` (default) for points beyond the outer nodes, ``"clamp"`` projects them onto
-    the node rectangle (constant extension).
+    the node rectangle (constant extension). ``replicate``: evaluate jackknife replicate g of the harmonic fit.
     """
 
-    def __init__(self, fields, t_ref: float = 0.0, outside: str = "raise"):
+    def __init__(self, fields, t_ref: float = 0.0, outside: str = "raise", replicate: int | None = None):
         self.x = np.asarray(fields.x, float)
         self.y = np.asarray(fields.y, float)
         _axis(self.x, "x"); _axis(self.y, "y")
@@ -150,6 +150,11 @@ class InletInterpolator:
             raise KeysError(f"outside={outside!r} is unknown; allowed: {', '.join(OUTSIDE)}")
         self.outside = outside
         self.harmonic = getattr(fields, "harmonic", None)
+        if replicate is not None:   # a delete-a-group jackknife replicate of the fit (the FEM's noise band)
+            if self.harmonic is None or not 0 <= replicate < self.harmonic.n_replicates:
+                raise KeysError(f"replicate={replicate!r}: the inlet fields hold "
+                                f"{0 if self.harmonic is None else self.harmonic.n_replicates} replicates")
+            self.harmonic = self.harmonic.replicate(replicate)
         self._cache = (None, None)
 
     def _harmonic_nodes(self, t):

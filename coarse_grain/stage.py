@@ -25,7 +25,8 @@ from .diagnostics import cylindrical_profiles, dominant_period, plane_time_serie
 from .fields import MODES, coarse_grain, velocity_from_densities
 from .grid import PlaneGrid, check_width
 from .kernels import KERNELS
-from .harmonic import HarmonicError, benjamini_hochberg, cross_validate_order, harmonic_fit, linearised_velocity
+from .harmonic import (HarmonicError, benjamini_hochberg, cross_validate_order, group_replicates, harmonic_fit,
+                       linearised_velocity)
 from .screw_signal import STABILITY_LEVEL, phase_lag, series_signal
 from .phase import RULES, bins_from_spacing, phase_average
 from .profiles import write_profiles
@@ -63,6 +64,7 @@ class CGSettings:
     trend: bool = False                      # linear drift term, harmonic method
     significance: float = 0.05               # α of the first-harmonic test
     blocks_per_period: int = 4               # jackknife blocks per T_S
+    noise_groups: int = 4                    # G delete-a-group replicates of the fit for the FEM's noise band (0: none)
     omega: float = 48 * 2 * math.pi / 60     # rad/s, ω_S
     rotation: str = "clockwise"              # seen with the flow coming towards the viewer
     chamber_width: float | None = 0.06       # m, w of eq. 3.10 (None: no side walls)
@@ -106,6 +108,8 @@ class CGSettings:
             raise SettingsError(f"cg setting phase_method={self.phase_method!r}; allowed: {', '.join(PHASE_METHODS)}")
         if not (isinstance(self.harmonics, int) and self.harmonics >= 1):
             raise SettingsError(f"cg setting harmonics={self.harmonics!r} must be an integer ≥ 1")
+        if not (isinstance(self.noise_groups, int) and (self.noise_groups == 0 or self.noise_groups >= 2)):
+            raise SettingsError(f"cg setting noise_groups={self.noise_groups!r} must be 0 or an integer ≥ 2")
         if not (0 < self.significance < 0.5):
             raise SettingsError(f"cg setting significance={self.significance!r} must be in (0, 0.5)")
         if self.profile_z[1] <= self.profile_z[0]:
@@ -130,6 +134,7 @@ def settings_from_scene(scene) -> CGSettings:
         phase_bins=cg.phase_bins, phase_rule=getattr(cg, "phase_rule", "linear"),
         phase_method=cg.phase_method, harmonics=int(cg.harmonics), trend=bool(cg.trend),
         significance=float(cg.significance), blocks_per_period=int(cg.blocks_per_period),
+        noise_groups=int(cg.noise_groups),
         omega=float(dev.screw.omega), rotation=dev.screw.rotation,
         chamber_width=float(chamber.width) if chamber is not None else None,
         max_radius=float(part.r_max), particle_density=float(part.density),
@@ -215,7 +220,8 @@ def _harmonic_inlet(settings: CGSettings, snaps, t_ref, t_start):
         velocity=np.where(valid0[None, ..., None], f_v.periodic_coef(), 0.0),
         mass_density_stderr=f_rho.stderr()[: 2 * settings.harmonics + 1],
         momentum_density_stderr=f_p.stderr()[: 2 * settings.harmonics + 1],
-        velocity_stderr=f_v.stderr()[: 2 * settings.harmonics + 1], velocity_p_value=pv, velocity_resolved=resolved)
+        velocity_stderr=f_v.stderr()[: 2 * settings.harmonics + 1], velocity_p_value=pv, velocity_resolved=resolved,
+        **_replicates(settings, ts, snaps.mass_density[sel], snaps.momentum_density[sel], t_ref))
     g = settings.grid()
     fields = InletFields(x=g.x, y=g.y, z_plane=g.z_plane, period=T, phase_times=phases, mass_density=rho,
                          momentum_density=mom, velocity=vel, mask=mask,
@@ -450,6 +456,16 @@ def _run_core(settings: CGSettings, outdir, src, thr, scene_text: str) -> dict:
     write_profiles(outdir / "profiles.h5", prof, scene_text, root_attrs)
     metrics["wall_time_s"] = time.perf_counter() - t0
     return metrics
+
+
+def _replicates(settings: CGSettings, ts, rho, mom, t_ref) -> dict:
+    """The delete-a-group jackknife fits of ρ and p that carry the DEM noise through the FEM (``noise_groups``)."""
+    G = settings.noise_groups
+    if G == 0:
+        return {}
+    kw = dict(omega=settings.omega, order=settings.harmonics, t_ref=t_ref, groups=G, trend=settings.trend)
+    return {"replicates_mass_density": group_replicates(ts, rho, **kw),
+            "replicates_momentum_density": group_replicates(ts, mom, **kw)}
 
 
 COMPONENTS = ("v_x", "v_y", "v_z")

@@ -370,6 +370,9 @@ class CgSettings(_Model):
     blocks_per_period: int = F(4, doc="Jackknife blocks per screw period for the harmonic fit's standard errors "
                                       "(each block must be much longer than the snapshots' correlation time).",
                                ge=2, le=100)
+    noise_groups: int = F(4, doc="Parts G of the window left out in turn (delete-a-group jackknife) to make G "
+                                 "replicate inlet fields; with fem.noise_band the FEM runs on each, for the "
+                                 "band of its traces from the DEM sampling noise. 0: none.", ge=0, le=64)
     slab_thickness: float | None = F(None, unit="m", doc="Slab thickness in `slab` mode; default 2Δ.", gt=0,
                                      le=0.1)
     profile_slice: float = F(0.002, unit="m", doc="Axial slice width of the cylindrical profiles along z "
@@ -438,6 +441,9 @@ class FemSettings(_Model):
                                                       "storage message in metrics.json).", gt=0, le=1)
     trace_offset: float = F(0.005, unit="m", doc="Distance of the monitoring points A and B from the seals.", gt=0,
                             le=0.5)
+    noise_band: bool = F(False, doc="Run the FEM again on each of the CG's `cg.noise_groups` jackknife inlet "
+                                    "fields (costs that many FEM runs) for a 95 % band of the A and B traces, ρ_gap "
+                                    "and the peak pressure from the DEM sampling noise (harmonic inlet only).")
     uniform_inlet_velocity: float | None = F(None, unit="m/s", doc="Inlet speed for `effects.fem.inlet: uniform`;"
                                                                    " default U = ρ_target·δ_min·w_R·ω_R R / "
                                                                    "(ρ_in·A_in) from the mass balance with "
@@ -464,6 +470,11 @@ class Scene(_Model):
     # --- cross-field checks -------------------------------------------------------------------------
     def cross_field_problems(self) -> list[tuple[str, Any, str]]:
         p: list[tuple[str, Any, str]] = []
+        if self.cg.noise_groups == 1:
+            p.append(("cg.noise_groups", 1, "must be 0 (none) or at least 2 (a jackknife needs two parts)"))
+        if self.fem.noise_band and (self.cg.phase_method != "harmonic" or self.cg.noise_groups < 2):
+            p.append(("fem.noise_band", True, "needs the harmonic phase average (cg.phase_method: harmonic) with "
+                      "cg.noise_groups >= 2"))
         if self.cg.phase_method == "harmonic":
             if self.cg.n_periods < 2:
                 p.append(("cg.n_periods", self.cg.n_periods, "the harmonic phase average needs a window of at "

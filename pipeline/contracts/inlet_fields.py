@@ -34,6 +34,8 @@ velocity                 (p,ny,nx,3)       coefficients of the velocity to first
 *_stderr                 as the above      jackknife standard errors (mass_density, momentum_density, velocity)
 velocity_p_value         (ny,nx,3)         p-value of the test "no first harmonic" of each velocity component
 velocity_resolved        (ny,nx,3)         bool, first harmonic resolved (Benjamini–Hochberg at ``alpha``)
+replicates_mass_density  (G,p,ny,nx)       delete-a-group jackknife fits of <ρ̄> (G parts of the window)
+replicates_momentum_...  (G,p,ny,nx,3)     the same for <p̄> (``replicates_momentum_density``)
 =======================  ================  ==================================================================
 
 Group attributes: order K, omega (rad/s), n_blocks (jackknife blocks), alpha, mask_density (kg/m^3: the velocity
@@ -76,6 +78,21 @@ class InletHarmonics:
     velocity_stderr: np.ndarray
     velocity_p_value: np.ndarray
     velocity_resolved: np.ndarray
+    replicates_mass_density: np.ndarray | None = None
+    replicates_momentum_density: np.ndarray | None = None
+
+    @property
+    def n_replicates(self) -> int:
+        return 0 if self.replicates_mass_density is None else int(np.shape(self.replicates_mass_density)[0])
+
+    def replicate(self, g: int) -> "InletHarmonics":
+        """The fit without part g of the window (the delete-a-group jackknife), as an ``InletHarmonics``."""
+        from dataclasses import replace as _replace
+        if not 0 <= g < self.n_replicates:
+            raise ValueError(f"replicate {g} of {self.n_replicates}")
+        return _replace(self, mass_density=self.replicates_mass_density[g],
+                        momentum_density=self.replicates_momentum_density[g], replicates_mass_density=None,
+                        replicates_momentum_density=None)
 
     def basis(self, t: float) -> np.ndarray:
         """[1, cos ωt, sin ωt, …] at time t (s) from the phase origin."""
@@ -96,6 +113,14 @@ class InletHarmonics:
                 raise ValueError(f"InletHarmonics.{name} has shape {a.shape}, expected {shape}")
             if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
                 raise ValueError(f"InletHarmonics.{name} contains non-finite values")
+        if self.replicates_mass_density is not None:
+            G = self.n_replicates
+            for name, shape in (("replicates_mass_density", (G, p, ny, nx)),
+                                ("replicates_momentum_density", (G, p, ny, nx, 3))):
+                a = np.asarray(getattr(self, name))
+                if a.shape != shape or not np.all(np.isfinite(a)):
+                    raise ValueError(f"InletHarmonics.{name} has shape {a.shape} (expected {shape}) or non-finite "
+                                     f"values")
         if not (self.order >= 1 and self.omega > 0 and self.n_blocks >= 3 and 0 < self.alpha < 1
                 and self.mask_density >= 0):
             raise ValueError(f"InletHarmonics: order={self.order}, omega={self.omega}, n_blocks={self.n_blocks}, "
@@ -168,6 +193,9 @@ def write_inlet_fields(path, fields: InletFields, scene_text: str = "") -> None:
             for name in HARMONIC_ARRAYS + ("velocity_p_value",):
                 g.create_dataset(name, data=np.asarray(getattr(h, name), float), compression="lzf")
             g.create_dataset("velocity_resolved", data=np.asarray(h.velocity_resolved, bool), compression="lzf")
+            if h.replicates_mass_density is not None:
+                for name in ("replicates_mass_density", "replicates_momentum_density"):
+                    g.create_dataset(name, data=np.asarray(getattr(h, name), float), compression="lzf")
 
 
 def read_inlet_fields(path) -> InletFields:
@@ -192,6 +220,9 @@ def read_inlet_fields(path) -> InletFields:
                 arrays = {n: require_dataset(g, n) for n in HARMONIC_ARRAYS + ("velocity_p_value",
                                                                                  "velocity_resolved")}
                 arrays["velocity_resolved"] = arrays["velocity_resolved"].astype(bool)
+                if "replicates_mass_density" in g:
+                    for name in ("replicates_mass_density", "replicates_momentum_density"):
+                        arrays[name] = require_dataset(g, name)
                 harmonic = InletHarmonics(order=int(g.attrs["order"]), omega=float(g.attrs["omega"]),
                                           n_blocks=int(g.attrs["n_blocks"]), alpha=float(g.attrs["alpha"]),
                                           mask_density=float(g.attrs["mask_density"]), **arrays)

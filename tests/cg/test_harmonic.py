@@ -135,3 +135,24 @@ def test_benjamini_hochberg_controls_the_false_share():
     sig = benjamini_hochberg(p, 0.05)
     false = sig[:900].sum()
     assert sig[900:].all() and false / max(sig.sum(), 1) <= 0.1
+
+
+def test_group_jackknife_of_a_mean_covers_like_the_classic_interval():
+    """The delete-a-group replicates give the jackknife SE of the mean: 95 % t_{G−1} intervals cover the truth."""
+    from scipy import stats
+
+    from coarse_grain.harmonic import group_replicates
+    rng = np.random.default_rng(9)
+    n, G = 250, 4
+    t = np.arange(n) * DT
+    draws = 400
+    y = 1.0 + 0.3 * np.cos(OMEGA * t)[:, None] + 0.4 * ar1(rng, n, 0.7, size=(draws,))
+    full = harmonic_fit(t, y, omega=OMEGA, order=1).coef[0]
+    reps = group_replicates(t, y, omega=OMEGA, order=1, groups=G)[:, 0]       # (G, draws) replicate means
+    assert reps.shape == (G, draws)
+    d = reps - reps.mean(axis=0)
+    se = np.sqrt((G - 1) / G * np.sum(d * d, axis=0))
+    cover = np.mean(np.abs(full - 1.0) <= stats.t.ppf(0.975, G - 1) * se)
+    assert 0.90 <= cover <= 0.99, cover
+    with pytest.raises(HarmonicError, match="groups"):
+        group_replicates(t, y, omega=OMEGA, order=1, groups=1)
