@@ -21,7 +21,6 @@ KEY_METRICS = (
     ("dem", "max_overlap_pp_frac", "largest particle-particle overlap / r", "-"),
     ("cg", "inlet_vz_range", "inlet v_z range of the phase-averaged field", "m/s"),
     ("cg", "flux_ratio", "CG mass flux over the grid / crossings over the whole plane", "-"),
-    ("cg", "plane_period_s", "dominant period of v_x on z0, z1, z2", "s"),
     ("fem", "peak_pressure_Pa", "peak roll pressure", "Pa"),
     ("fem", "ribbon_density_mean", "ribbon relative density, mean", "-"),
     ("fem", "density_A", "ribbon density at A (mean, amplitude, phase)", "-"),
@@ -89,6 +88,70 @@ def caveats(scene, metrics: dict) -> list[str]:
     return out
 
 
+def _verdict(rec: dict) -> str:
+    """'resolved (p = …)' or 'not resolved (p = …)' of a first-harmonic record of the CG metrics."""
+    return f"{'resolved' if rec['resolved'] else 'not resolved'} (p = {rec['p_value']:.2g})"
+
+
+def screw_signal_lines(metrics: dict) -> list[str]:
+    """The report's section on the screw's period in the flow (CG ``screw_signal`` and ``inlet_harmonic``) and on
+    the DEM sampling noise carried through the FEM (FEM ``noise_band``); every number read from the metrics."""
+    cg, fem = metrics.get("cg", {}), metrics.get("fem", {})
+    sig, inl = cg.get("screw_signal") or {}, cg.get("inlet_harmonic") or {}
+    if "v_x" not in sig:
+        return []
+    zs = sig["planes_z"]
+    alpha = sig["alpha"]
+    out = ["## The screw's period in the flow", "",
+           f"First harmonic at the screw frequency ω_S = {sig['omega_rad_s']:.4g} rad/s, fitted with "
+           f"{sig['order']} harmonic(s) to every snapshot of the gathering window; 95 % intervals from a block "
+           f"jackknife; 'resolved' where the test of no first harmonic gives p < α = {alpha:g}; 'changes' where the "
+           f"per-period first harmonics disagree (p < 0.01).", "",
+           "| quantity | " + " | ".join(f"z = {100 * z:.2f} cm" for z in zs) + " |",
+           "|---|" + "---|" * len(zs)]
+    rows = (("v_x", "plane-mean v_x", 100, "cm/s"), ("v_y", "plane-mean v_y", 100, "cm/s"),
+            ("v_z", "plane-mean v_z", 100, "cm/s"), ("throughput", "volume throughput", 1e6, "cm³/s"))
+    for key, label, f, unit in rows:
+        if key not in sig:
+            continue
+        cells = [f"{f * r['amplitude']:.3g} ± {f * r['amplitude_ci95']:.2g} {unit}, {_verdict(r)}"
+                 + ("" if r["stable"] else ", changes") for r in sig[key]]
+        out.append(f"| {label}: amplitude A₁ | " + " | ".join(cells) + " |")
+    lag, ci = sig.get("phase_lag_vx_minus_vy_rad"), sig.get("phase_lag_vx_minus_vy_ci95_rad")
+    if lag:
+        out.append("| φ(v_x) − φ(v_y) | " + " | ".join(f"{d:+.2f} ± {h:.2f} rad" for d, h in zip(lag, ci)) + " |")
+        q = sig["quarter_period_lag_expected_rad"]
+        judged = []
+        for k, z in enumerate(zs):
+            if not (sig["v_x"][k]["resolved"] and sig["v_y"][k]["resolved"]):
+                judged.append(f"not resolved at z = {100 * z:.2f} cm")
+            else:
+                agree = sig["quarter_period_lag_consistent"][k]
+                judged.append(f"{'agrees' if agree else 'does not agree'} at z = {100 * z:.2f} cm")
+        out += ["", f"The thesis reads v_y leading v_x by a quarter period (φ(v_x) − φ(v_y) = {q:+.2f} rad for this "
+                    f"screw's sense of rotation): " + "; ".join(judged) + "."]
+    if inl:
+        out += ["", f"At the inlet plane, node by node (false-discovery rate {inl['alpha']:g} over "
+                    f"{inl['valid_nodes']} nodes with powder): the first harmonic of v_x is resolved at "
+                    f"{100 * inl['v_x_resolved_fraction']:.0f} % of them, of v_y at "
+                    f"{100 * inl['v_y_resolved_fraction']:.0f} %, of v_z at {100 * inl['v_z_resolved_fraction']:.0f} % "
+                    f"(figure inlet_harmonic)."]
+        cv = inl.get("cross_validation")
+        if cv:
+            out.append(f"Leave-one-period-out prediction error of the inlet momentum density against the number of "
+                       f"harmonics K = {', '.join(map(str, cv['orders']))}: "
+                       f"{', '.join(f'{e:.3f}' for e in cv['relative_error'])} (relative to the mean alone; this "
+                       f"run uses K = {inl['order']}).")
+    band = fem.get("noise_band")
+    if band:
+        out += ["", f"DEM sampling noise through the FEM ({band['replicates']} FEM reruns on delete-a-group jackknife "
+                    f"replicates of the inlet fit, {band['cpu_time_s']:.0f} s of CPU): 95 % half-width of the "
+                    f"last period's mean ρ_gap {band['mean_density_gap_half_width']:.3g}, of the peak pressure "
+                    f"{band['peak_pressure_max_half_width_Pa'] / 1e6:.3g} MPa; the A and B traces carry their band "
+                    f"in figure 3.15."]
+    return out + [""]
+
+
 def _fmt(v) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
@@ -124,6 +187,7 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
             lines.append(f"| wall time, {stage} | {_fmt(wt)} | s |")
         if "wall_time_s" in m and "wall_time_march_s" in m:    # the part of it spent marching (after mesh, forms)
             lines.append(f"| wall time, {stage} time march | {_fmt(m['wall_time_march_s'])} | s |")
+    lines += [""] + screw_signal_lines(metrics)
     missing_stages = [s for s in ("dem", "cg", "fem") if s not in metrics]
     if missing_stages:
         lines += ["", f"Stages without results: {', '.join(missing_stages)}."]

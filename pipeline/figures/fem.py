@@ -81,9 +81,10 @@ def plot_outlet_two_times(out, *, x, roll_angle, times, t_pick, velocity_z_mid, 
     return _save(fig, out)
 
 
-def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, caption=""):
+def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band=None, caption=""):
     """Fig. 3.15: ribbon maps of a) relative density and b) contact pressure at the minimum gap over width and time,
-    with the A and B lines, and their traces."""
+    with the A and B lines, and their traces; ``band`` (the FEM metrics' ``noise_band``) shades the traces' 95 %
+    band from the DEM sampling noise over the period it covers."""
     fig = Figure(figsize=(12, 8), layout="constrained")     # the upper x labels clear the lower titles
     axs = fig.subplots(2, 2, gridspec_kw={"width_ratios": [2.2, 1]})
     X, T = np.meshgrid(np.asarray(x) * CM, np.asarray(times))
@@ -94,13 +95,21 @@ def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, capt
         for xx, name in ((x_A, "A"), (x_B, "B")):
             axs[r, 0].axvline(xx * CM, color="w", lw=1.2, ls="--")
             axs[r, 0].text(xx * CM, T.max(), name, color="k", ha="center", va="bottom")
-            axs[r, 1].plot(times, [np.interp(xx, x, row) for row in d], label=name)
+            trace = np.array([np.interp(xx, x, row) for row in d])
+            line, = axs[r, 1].plot(times, trace, label=name)
+            key = f"{('density', 'pressure')[r]}_{name}_half_width"
+            if band and key in band:
+                tb = np.asarray(band["times_s"], float)
+                hw = np.asarray(band[key], float) * sc
+                mid = np.interp(tb, times, trace)
+                axs[r, 1].fill_between(tb, mid - hw, mid + hw, color=line.get_color(), alpha=0.3, lw=0,
+                                       label=f"{name}: 95 % band, DEM noise ({band['replicates']} FEM reruns)")
         axs[r, 0].set_xlabel("x [cm]")
         axs[r, 0].set_ylabel("t [s]")
         fig.colorbar(m, ax=axs[r, 0], label=lab)
         axs[r, 1].set_xlabel("t [s]")
         axs[r, 1].set_ylabel(lab)
-        axs[r, 1].legend()
+        axs[r, 1].legend(fontsize=7)
         axs[r, 0].set_title(("a) ", "b) ")[r] + lab, fontsize=9)
     if caption:
         fig.suptitle(caption, fontsize=9)
@@ -184,8 +193,14 @@ def fig3_14(scene, root, out):
 def fig3_15(scene, root, out):
     d = _read(root)
     p_gap = 0.5 * (np.max(d.pressure_upper, axis=1) + np.max(d.pressure_lower, axis=1))   # peak over the angle
+    import json
+    band = None
+    try:
+        band = json.loads((Path(root) / "fem" / "metrics.json").read_text()).get("noise_band")
+    except (OSError, ValueError, AttributeError):
+        band = None
     return plot_ribbon_maps(out, x=d.x, times=d.times, density_gap=d.density_gap, pressure_gap=p_gap, x_A=d.x_A,
-                            x_B=d.x_B, caption=_caption(scene))
+                            x_B=d.x_B, band=band if isinstance(band, dict) else None, caption=_caption(scene))
 
 
 def fem_periods(scene, root, out):
