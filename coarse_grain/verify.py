@@ -14,14 +14,47 @@ from .fields import coarse_grain, velocity_from_densities
 from .grid import PlaneGrid, thesis_grid
 from .keys import interp2d
 from .kernels import lucy_moment, normalisation, weight
+from pipeline.verification import Case, Catalogue
+
+from .harmonic import harmonic_fit
 from .phase import phase_average
 
-__all__ = ["run_cases", "CASES"]
+__all__ = ["run_cases", "CASES", "CATALOGUE"]
+
+CATALOGUE = Catalogue(__name__, [
+    Case("lucy_integral_1d", "kernel_integral", 1e-10, "unit integral of the kernel (adaptive quadrature), 1-D"),
+    Case("lucy_integral_2d", "kernel_integral", 1e-10, "unit integral of the kernel, 2-D"),
+    Case("lucy_integral_3d", "kernel_integral", 1e-10, "unit integral of the kernel, 3-D (eq. 3.10)"),
+    Case("lucy_peak_3d", "kernel_peak", 1e-12, "closed form 105 / (16 pi Delta^3)"),
+    Case("lucy_second_moment_3d", "second_moment", 1e-10, "closed form Delta^2 / 4 (3-D)"),
+    Case("gauss_integral_3d", "kernel_integral", 1e-10, "unit integral of the Gauss kernel, 3-D"),
+    Case("heaviside_integral_3d", "kernel_integral", 1e-10, "unit integral of the Heaviside kernel, 3-D"),
+    Case("lattice_density", "cell_mean_density", 1e-10, "simple cubic lattice: m / a^3 (cell mean)"),
+    Case("lattice_density_point_deviation", "max_point_density", 2e-3, "m / a^3 pointwise (reported: a finite "
+         "kernel's lattice sum varies at O(1e-3))"),
+    Case("uniform_velocity", "max_relative_velocity_error", 1e-12, "the uniform particle velocity (0 where "
+         "masked)"),
+    Case("plane_flux_vs_crossings", "mass_flow_rate", 0.02, "mass counted crossing the plane"),
+    Case("keys_quadratic_exact", "max_relative_error", 1e-12, "Keys cubic convolution is exact for a quadratic "
+         "(eq. 3.14)"),
+    Case("keys_convergence_order", "observed_order", 0.1, "third order of Keys' interpolation (eq. 3.14)"),
+    Case("phase_average_synthetic", "error_decay_exponent", 0.1, "N^-1/2 decay of the phase-average error "
+         "(eq. 3.11)"),
+    Case("phase_average_offgrid_linear", "max_error_over_bound", 1.0, "bound |f''| delta^2 / 2 of the linear "
+         "phase rule off the phase grid"),
+    Case("harmonic_interval_coverage", "coverage_95", 0.05, "nominal 95 % of the jackknife intervals of the first "
+         "harmonic, Monte-Carlo over draws of a known signal in AR(1) noise (absolute)"),
+    Case("harmonic_false_positive_rate", "false_positive_rate", 0.04, "the test's level alpha = 0.05 on "
+         "noise-only series (absolute)"),
+    Case("harmonic_rotating_pattern", "first_harmonic_amplitude", 0.1, "the amplitude of a v_z pattern "
+         "travelling across the grid, recovered from particles by CG and the harmonic fit"),
+])
 
 THESIS_WIDTH = 2.25e-3  # Δ = 2.5 r_P, r_P = 0.9 mm
 
 
 def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
+    CATALOGUE.check(name, quantity, tolerance)
     expected, measured = float(expected), float(measured)
     if rel_error is None:
         rel_error = abs(measured - expected) / abs(expected) if expected != 0 else abs(measured - expected)
@@ -250,6 +283,73 @@ def case_phase_average_offgrid(quick=False):
                   "max_error_m_s": err, "rule": "linear"})
 
 
+# -- harmonic phase average (coarse_grain/harmonic.py) -----------------------------------------------------
+def _ar1(rng, n, phi, size):
+    e = np.empty((n,) + size)
+    e[0] = rng.normal(size=size)
+    w = rng.normal(size=(n,) + size) * math.sqrt(1 - phi ** 2)
+    for i in range(1, n):
+        e[i] = phi * e[i - 1] + w[i]
+    return e
+
+
+def case_harmonic_coverage(quick=False):
+    """A first harmonic (a_1, b_1) = (0.3, −0.2) on a mean of 1 in AR(1) noise (φ = 0.8, σ = 0.4), 2 periods of
+    125 snapshots: the share of draws whose 95 % interval of a_1 and of b_1 covers the truth."""
+    rng = np.random.default_rng(24)
+    T, n, draws = 1.25, 250, 200 if quick else 1000
+    om = 2 * math.pi / T
+    t = np.arange(n) * (T / 125)
+    y = (1 + 0.3 * np.cos(om * t) - 0.2 * np.sin(om * t))[:, None] + 0.4 * _ar1(rng, n, 0.8, (draws,))
+    f = harmonic_fit(t, y, omega=om, order=1)
+    hw = f.interval(0.95)
+    cover = 0.5 * (np.mean(np.abs(f.coef[1] - 0.3) <= hw[1]) + np.mean(np.abs(f.coef[2] + 0.2) <= hw[2]))
+    return _case("harmonic_interval_coverage", "coverage_95", "1", 0.95, cover, 0.05,
+                 {"draws": draws, "noise": "AR(1), phi 0.8, sigma 0.4", "snapshots": n, "periods": 2,
+                  "blocks": f.n_blocks}, rel_error=abs(cover - 0.95))
+
+
+def case_harmonic_false_positive(quick=False):
+    """Noise only (AR(1), φ = 0.8): the share of series the test calls resolved at α = 0.05."""
+    rng = np.random.default_rng(25)
+    T, n, draws = 1.25, 250, 400 if quick else 2000
+    om = 2 * math.pi / T
+    t = np.arange(n) * (T / 125)
+    f = harmonic_fit(t, 1 + 0.4 * _ar1(rng, n, 0.8, (draws,)), omega=om, order=1)
+    rate = float(np.mean(f.p_value(1) < 0.05))
+    return _case("harmonic_false_positive_rate", "false_positive_rate", "1", 0.05, rate, 0.04,
+                 {"draws": draws, "alpha": 0.05, "noise": "AR(1), phi 0.8"}, rel_error=abs(rate - 0.05))
+
+
+def case_harmonic_pattern(quick=False):
+    """Particles drawn afresh at every snapshot with v_z = v_0 + A cos(ω t − π x / l) + noise: the median over the
+    grid of the fitted first-harmonic amplitude of v_z (CG, then the fit of the stage) against A."""
+    from .stage import CGSettings, inlet_fields_from_snapshots
+
+    rng = np.random.default_rng(26)
+    om, L, A, v0 = 48 * 2 * math.pi / 60, 0.03, 0.004, 0.01
+    T = 2 * math.pi / om
+    n_per, n = (3, 2000) if quick else (6, 4000)
+
+    def snaps():
+        for k in range(int(round(n_per * T / 0.01))):
+            t = 0.01 * k
+            pos = np.c_[rng.uniform(-0.6 * L, 0.6 * L, n), rng.uniform(-0.6 * L, 0.6 * L, n),
+                        rng.uniform(-3e-3, 3e-3, n)]
+            vel = np.zeros((n, 3))
+            vel[:, 2] = v0 + A * np.cos(om * t - math.pi * pos[:, 0] / L) + 0.004 * rng.normal(size=n)
+            rad = np.full(n, 1e-3)
+            yield t, {"position": pos, "velocity": vel, "radius": rad, "mass": 1560 * 4 / 3 * math.pi * rad ** 3}
+
+    st = CGSettings(plane_z=0.0, grid_length=L, n_x=9, n_y=7, width=4e-3, chamber_width=None, omega=om,
+                    n_periods=n_per, harmonics=1, mask_density=10.0, noise_groups=0).validate()
+    h = inlet_fields_from_snapshots(st, snaps(), t_ref=0.0)[0].harmonic
+    amp = float(np.median(np.hypot(h.velocity[1, ..., 2], h.velocity[2, ..., 2])))
+    return _case("harmonic_rotating_pattern", "first_harmonic_amplitude", "m/s", A, amp, 0.1,
+                 {"periods": n_per, "particles_per_snapshot": n, "noise_m_s": 0.004, "mean_m_s": v0,
+                  "resolved_share": float(h.velocity_resolved[..., 2].mean())})
+
+
 CASES = {
     "lucy_integral_1d": lambda q: case_kernel_integral(1),
     "lucy_integral_2d": lambda q: case_kernel_integral(2),
@@ -266,6 +366,9 @@ CASES = {
     "keys_convergence_order": case_keys_convergence,
     "phase_average_synthetic": case_phase_average_synthetic,
     "phase_average_offgrid_linear": case_phase_average_offgrid,
+    "harmonic_interval_coverage": case_harmonic_coverage,
+    "harmonic_false_positive_rate": case_harmonic_false_positive,
+    "harmonic_rotating_pattern": case_harmonic_pattern,
 }
 
 

@@ -102,32 +102,8 @@ def _same(a, b) -> bool:
         return False
 
 
-# Verify modules that do not carry their own CATALOGUE yet: module -> catalogue (kept here so that the list is
-# complete; move it into the module when its owner next edits it).
-FALLBACK: dict[str, Catalogue] = {
-    "coarse_grain.verify": Catalogue("coarse_grain.verify", [
-        Case("lucy_integral_1d", "kernel_integral", 1e-10, "unit integral of the kernel (adaptive quadrature), 1-D"),
-        Case("lucy_integral_2d", "kernel_integral", 1e-10, "unit integral of the kernel, 2-D"),
-        Case("lucy_integral_3d", "kernel_integral", 1e-10, "unit integral of the kernel, 3-D (eq. 3.10)"),
-        Case("lucy_peak_3d", "kernel_peak", 1e-12, "closed form 105 / (16 pi Delta^3)"),
-        Case("lucy_second_moment_3d", "second_moment", 1e-10, "closed form Delta^2 / 4 (3-D)"),
-        Case("gauss_integral_3d", "kernel_integral", 1e-10, "unit integral of the Gauss kernel, 3-D"),
-        Case("heaviside_integral_3d", "kernel_integral", 1e-10, "unit integral of the Heaviside kernel, 3-D"),
-        Case("lattice_density", "cell_mean_density", 1e-10, "simple cubic lattice: m / a^3 (cell mean)"),
-        Case("lattice_density_point_deviation", "max_point_density", 2e-3, "m / a^3 pointwise (reported: a finite "
-             "kernel's lattice sum varies at O(1e-3))"),
-        Case("uniform_velocity", "max_relative_velocity_error", 1e-12, "the uniform particle velocity (0 where "
-             "masked)"),
-        Case("plane_flux_vs_crossings", "mass_flow_rate", 0.02, "mass counted crossing the plane"),
-        Case("keys_quadratic_exact", "max_relative_error", 1e-12, "Keys cubic convolution is exact for a quadratic "
-             "(eq. 3.14)"),
-        Case("keys_convergence_order", "observed_order", 0.1, "third order of Keys' interpolation (eq. 3.14)"),
-        Case("phase_average_synthetic", "error_decay_exponent", 0.1, "N^-1/2 decay of the phase-average error "
-             "(eq. 3.11)"),
-        Case("phase_average_offgrid_linear", "max_error_over_bound", 1.0, "bound |f''| delta^2 / 2 of the linear "
-             "phase rule off the phase grid"),
-    ]),
-}
+# Verify modules that do not carry their own CATALOGUE: module -> catalogue (every module has one now).
+FALLBACK: dict[str, Catalogue] = {}
 
 
 def catalogue_of(modname: str) -> Catalogue | None:

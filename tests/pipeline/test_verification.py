@@ -23,13 +23,13 @@ def test_docs_verification_lists_the_catalogue():
     assert catalogue_markdown(cli.VERIFY) in (ROOT / "docs" / "verification.md").read_text()
 
 
-def test_cg_fallback_catalogue_matches_its_cases():
-    from coarse_grain.verify import CASES
-    assert [c.name for c in FALLBACK["coarse_grain.verify"]] == list(CASES)
+def test_cg_catalogue_matches_its_cases():
+    from coarse_grain.verify import CASES, CATALOGUE
+    assert [c.name for c in CATALOGUE] == list(CASES) and not FALLBACK
 
 
 @pytest.mark.parametrize("modname", ["dem.verify", "dem.walls.verify", "dem.verify_cohesion", "fem.verify",
-                                     "fem.verify_material"])
+                                     "fem.verify_material", "coarse_grain.verify"])
 def test_case_helper_refuses_uncatalogued_case(modname):
     import importlib
     mod = importlib.import_module(modname)
