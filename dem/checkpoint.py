@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -51,7 +52,7 @@ def read_extra(path) -> dict:
     try:
         with np.load(Path(path), allow_pickle=False) as z:
             return {k[6:]: z[k] for k in z.files if k.startswith("extra_")}
-    except (OSError, ValueError, EOFError) as exc:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise DemInputError(f"checkpoint {path}: cannot be read ({exc})") from None
 
 

@@ -136,6 +136,11 @@ class PartialParticlesWriter(ParticlesWriter):
             raise ContractError(f"{self.partial}: cannot be reopened ({exc})") from None
         try:
             self._truncate(resume)
+        except (OSError, ValueError, KeyError) as exc:
+            self._f.close()
+            if isinstance(exc, ContractError):
+                raise
+            raise ContractError(f"{self.partial}: cannot be cut back to the checkpoint ({exc})") from None
         except BaseException:
             self._f.close()
             raise
