@@ -177,9 +177,10 @@ def _stage_stopped(stage: str, out: Path, exc: BaseException, metrics_before):
     for name in OUTPUTS.get(stage, ()):
         (out / name).unlink(missing_ok=True)
     status = "interrupted" if interrupted else "failed"
-    if isinstance(exc, Interrupted) and not exc.where:
+    if interrupted and not (isinstance(exc, Interrupted) and exc.where):   # raised (or wrapped) in the stage's code
         ck = out / "checkpoint.npz"
-        exc = Interrupted(exc.signum, f"during the {stage} stage",
+        signum = exc.signum if isinstance(exc, Interrupted) else (pending() or 2)   # 2: SIGINT, Python's default
+        exc = Interrupted(signum, f"during the {stage} stage",
                           f"a rerun resumes from its checkpoint ({ck})" if ck.exists() else "a rerun starts it again")
     if _stat_id(out / "metrics.json") in (None, metrics_before):
         _write_json(out / "metrics.json", {"status": status, "error": str(exc) or type(exc).__name__,

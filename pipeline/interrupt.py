@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import sys
 import threading
 
 __all__ = ["Interrupted", "handling", "deferred", "pending", "check", "signal_name"]
@@ -86,6 +87,15 @@ def deferred():
         _state["defer"] -= 1
 
 
+def _unraisable(hook):
+    """An Interrupted raised where Python cannot propagate it (a weakref callback, a __del__) is not reported: the
+    signal stays recorded and the next check stops the command."""
+    def quiet(u):
+        if not isinstance(u.exc_value, Interrupted):
+            hook(u)
+    return quiet
+
+
 @contextlib.contextmanager
 def handling():
     """Install the SIGINT/SIGTERM handlers for the block (main thread only; otherwise a no-op)."""
@@ -97,6 +107,8 @@ def handling():
     if "-no_signal_handler" not in petsc:
         os.environ["PETSC_OPTIONS"] = f"{petsc} -no_signal_handler".strip()
     _state.update(signum=None, defer=0, active=True)
+    old_hook = sys.unraisablehook
+    sys.unraisablehook = _unraisable(old_hook)
     for s in _SIGNALS:
         signal.signal(s, _handler)
     try:
@@ -104,4 +116,5 @@ def handling():
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+        sys.unraisablehook = old_hook
         _state.update(signum=None, defer=0, active=False)
