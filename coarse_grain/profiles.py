@@ -20,6 +20,12 @@ planes/velocity                (nt, np, 3)      m/s       mass-weighted mean v w
 planes/mass, planes/count      (nt, np)         kg, -
 planes/period, frequency       (np,)            s, 1/s    dominant period of v_x (FFT)
 planes/phase_difference        (np,)            rad       φ_x − φ_y at that frequency
+screw_signal/coef              (np, 3, p)       m/s       harmonic fit of v_x, v_y, v_z at ω_S (coarse_grain/screw_signal)
+screw_signal/band_cov          (np, 3, p, p)    m²/s²     its jackknife covariance
+screw_signal/p_value, stability_p (np, 3)       -         first-harmonic test, per-period consistency
+screw_signal/amplitude_ci, phase_ci (np, 3)     m/s, rad  95 % half-widths
+screw_signal/phase_lag_xy(_ci) (np,)            rad       φ(v_x) − φ(v_y) and its 95 % half-width
+screw_signal/throughput_coef   (np, p)          m³/s      the same fit of V̇ on the planes (throughput_p_value)
 snapshot/x, snapshot/y         (nx,), (ny,)     m         CG grid of the single snapshot (fig. 3.7)
 snapshot/mass_density          (ny, nx)         kg/m³
 snapshot/velocity              (ny, nx, 3)      m/s       0 where masked

@@ -19,9 +19,7 @@ GENERATED = {
     "accuracy-cost-tables.md": "rollcomp study accuracy-cost --splice (BEGIN/END GENERATED markers)",
 }
 #: pages over the limit whose cut belongs to another piece of work; each must still be over (else drop it here)
-OVERSIZE_PENDING = {
-    "coarse-graining.md": "owned by the coarse-graining work (issue 27 item 1 for the CG page)",
-}
+OVERSIZE_PENDING: dict[str, str] = {}
 
 SOURCE_DIRS = ("dem", "coarse_grain", "fem", "pipeline", "meshes", "scenes", "tests", "benchmarks", "docs",
                "workflow", "scripts", "config")
