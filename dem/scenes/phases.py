@@ -444,9 +444,9 @@ class B050HRun:
                                 n_plane_sum, n_all_sum, n_plane_snaps, time.perf_counter() - wall0)
         metrics["phase_origin"] = phase_origin
         metrics["resumed_from_t"] = t_resumed
-        metrics["checkpoint_t"] = None if status == "ok" else ck_last
+        metrics["checkpoint_t"] = None if status in ("ok", "stopped") else ck_last
         _write_json_atomic(self.outdir / "metrics.json", metrics)
-        if status == "ok":   # the outputs are complete: the checkpoint has served
+        if status in ("ok", "stopped"):   # the outputs are written (the partial file is particles.h5 now)
             ck_path.unlink(missing_ok=True)
         if stop is not None:
             raise stop
