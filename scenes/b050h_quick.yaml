@@ -1,25 +1,5 @@
-# The B050H press at a fidelity meant to run the DEM stage in under ten minutes on two cores: the default scene
-# (`make demo`). Tuned by the B050H-scene engineer (dem/scenes); each cheaper choice is named in `description`.
-# Measured (Numba engine, seed 12345), make demo on a fresh clone, idle 2-core machine, 2 threads, code 90c3e05
-#   (2026-12-12, third session): 163 000 steps to t = 6.52 s, 4283 -> 5429 particles, 339 s wall (563 s CPU).
-#   Steady state (eq. 3.9, Σ < 0.10 at z0..z4 over one screw period) 3.82 s after the transient began (t = 4.02 s);
-#   data gathered 4.02-6.52 s (phase origin 3.90 s, the last screw alignment). Mean throughput in the gathering
-#   window 6.46, 6.42, 6.22, 6.39, 6.39e-6 m^3/s at z0..z4: continuity z0-z3 within 2.4 %; mean inlet v_z (CG slab
-#   of z1) 7.7 mm/s. inserted 8185 = present 5429 + removed 2756 (lost through a wall 0). Largest overlaps 0.27 r
-#   (pair), 0.14 r (wall). The same on 1 thread (machine loaded by other jobs, code 86cdcc0): steady 3.80 s after
-#   the transient, 6.42, 6.40, 6.41, 6.47, 6.39e-6 m^3/s (continuity 0.8 %), v_z 7.8 mm/s; 608 s wall, 365 s CPU.
-#   Earlier (second session, gathering from the next screw alignment at 5.15 s): 191 250 steps, 6.55 ... 6.30e-6.
-# Gap against screw: with the 6 mm gap of the first version (4 r_P) the screw delivered ~6.0e-6 m^3/s at z0
-#   while the gap passed ~3.9e-6 m^3/s at z4 (~ solid fraction x roll speed x gap x roll width), so the chamber
-#   kept filling and no steady state came within 3 s (gap-limited); at 24 rpm it was screw-limited (3.15, 3.20,
-#   3.11, 3.05, 3.02e-6 m^3/s at z0..z4 over 2 periods, gap capacity / delivery ~ 1.2). The 12 mm gap gives the
-#   48 rpm screw the same margin.
-# Two screw speeds with the 12 mm gap (1 thread, same seed): 48 rpm above; 24 rpm (window 0.5 T_S, 4.5 s transient,
-#   1 period of data from 5.15 s; 191 250 steps, 394 s CPU, 1190 s wall at load 5-7): 3.26, 3.23, 3.20, 3.21,
-#   3.28e-6 m^3/s at z0..z4 (continuity 1.0 %), inlet v_z 4.1 mm/s, but not steady by the criterion within 4.5 s
-#   (the chamber drained from 5260 to 5050 particles through the wide gap first, Σ(z4) = 0.28 at 4.7 s).
-#   Throughput 48/24 rpm = 2.00 at z0, 1.91 at z4: linear in ω_S, and at 24 rpm the same with the 6 mm gap within
-#   3 % - the screw limits it at both speeds (as the thesis' refs. [48, 130] found for the real press).
+# The B050H press at a fidelity that runs end to end in minutes on two cores: the default scene (`make demo`).
+# Each cheaper choice against b050h_paper is listed in `description`; measured accuracy and cost: docs/accuracy-cost.md.
 name: b050h_quick
 fidelity: quick
 description: >
@@ -56,11 +36,8 @@ device:
   screw: {length: 0.0585, pitch: 0.0195, flight_thickness: 0.005, blade_radius: 0.0175, shaft_radius: 0.0095,
           casing_radius: 0.0215, omega_rpm: 48.0, rotation: clockwise}
   chamber: {width: 0.06, taper_length: 0.015}
+  # gap_fem 6 mm: the FEM nip passes this DEM feed at a ribbon density near 0.6 (2 mm would need ~1.8; description)
   rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.012, gap_fem: 0.006, omega_rpm: 6.0}
-  # gap_fem 6 mm: the FEM nip needs rho_gap = rho_in Q_CG / (gap w_R omega_R R). With the mesh-independent inlet flux
-  # of 33ac0ee (1.451e-5 m^3/s from the make-demo CG field of 2026-12-12 on every FEM mesh, 4 mm to 1 mm) that is
-  # 1.14 at 3.2 mm (refused by the overfeed check) and 0.61 at 6 mm (measured: fem ribbon_density_estimate 0.608).
-  # The earlier 3.2 mm came from the 4 mm mesh's nodal flux, which was 40 % low (docs/fem-flow.md).
   hopper: {z_start: 0.0, length: 0.03, width: 0.035, height: 0.045}
   planes: {z0: 0.0285, z1: 0.0585, z2: 0.0741, z3: 0.09545, z4: 0.11681}   # z2: rolls meet the chamber walls
 particles: {density: 1560.0, radius: 0.0015, polydispersity: 0.10, youngs_modulus: 1.0e6, poisson: 0.30}
@@ -83,8 +60,9 @@ dem:
 cg:
   grid: {size: 0.045, nx: 39, ny: 25}
   width_factor: 2.5
-  n_periods: 2
+  n_periods: 2          # the whole gathering window; the harmonic fit (K = 1) keeps its noise near 18 %
 fem:
   mesh: {size: 0.004, refinement: 0.5}
   steps_per_period: 24
   n_periods: 3.0
+  noise_band: true      # 4 more FEM runs on the CG's jackknife inlets: the DEM-noise band of fig. 3.15 (~1 min)
