@@ -119,7 +119,7 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         Ladder("cg", "grid nodes", [Rung(f"{nx}x{ny}", {"cg.grid.nx": nx, "cg.grid.ny": ny})
                                     for nx, ny in ((39, 25), (29, 19), (23, 15)) if not quick or nx != 29],
                ("inlet_vz", "inlet_vz_mean")),
-        Ladder("cg", "periods N", [Rung(f"N={n}", {"cg.n_periods": n}) for n in
+        Ladder("cg", "periods N", [_periods_rung(scene, n) for n in
                                    sorted({max(scene.cg.n_periods, 2), 2, 1} if not quick else {2, 1}, reverse=True)
                                    if n <= scene.dem.gathering_periods],
                ("inlet_vz", "inlet_vz_mean"), "Noise of the phase average falls as 1/sqrt(N)."),
@@ -322,11 +322,20 @@ def _inlet_error(f, ref, mean: bool = False) -> float:
 
 
 # --------------------------------------------------------------------------------------------- running
+def _periods_rung(scene, n: int) -> Rung:
+    """The rung of N phase-average periods; one period is below the harmonic fit's least window, so N = 1 uses the
+    bins of eq. 3.11 (labelled so)."""
+    if n < 2 and scene.cg.phase_method == "harmonic":
+        return Rung(f"N={n} (bins)", {"cg.n_periods": n, "cg.phase_method": "bins", "fem.noise_band": False})
+    return Rung(f"N={n}", {"cg.n_periods": n})
+
+
 def _rung_scene(base_data: dict, rung: Rung, name: str):
     from .scene import parse_scene
 
     data = apply_overrides(base_data, rung.overrides)
     data["name"] = name
+    data.setdefault("fem", {})["noise_band"] = False   # a rung measures an error, not the DEM noise: no extra FEM runs
     text = yaml.safe_dump(data, sort_keys=False)
     return parse_scene(data, f"<study rung {name}>", text), text
 
