@@ -89,3 +89,13 @@ def test_bins_remain_available_and_agree_on_the_mean(with_signal):
 def test_a_window_shorter_than_the_data_needs_is_refused():
     with pytest.raises(SettingsError, match="n_periods = 4"):
         inlet_fields_from_snapshots(settings(), snapshots(A, n_periods=3), t_ref=0.0)
+
+
+def test_a_version_1_inlet_file_is_refused_with_the_remedy(tmp_path):
+    from pipeline.contracts.common import ContractError, atomic_h5
+    from pipeline.contracts.inlet_fields import FORMAT, read_inlet_fields
+
+    with atomic_h5(tmp_path / "old.h5", FORMAT, 1, "", {"z_plane": 0.0}) as f:
+        f.create_dataset("x", data=np.zeros(3))
+    with pytest.raises(ContractError, match="rerun `rollcomp cg`"):
+        read_inlet_fields(tmp_path / "old.h5")
