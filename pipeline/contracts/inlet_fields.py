@@ -55,6 +55,17 @@ __all__ = ["FORMAT", "VERSION", "InletFields", "InletHarmonics", "write_inlet_fi
 FORMAT = "rollcomp.inlet_fields"
 VERSION = 2
 
+def _check_arrays(obj, want: dict, layout: str = "") -> None:
+    """Raise ``ValueError`` naming the first array of ``obj`` whose shape is not ``want[name]`` or that is not
+    finite."""
+    for name, shape in want.items():
+        a = np.asarray(getattr(obj, name))
+        if a.shape != shape:
+            raise ValueError(f"{type(obj).__name__}.{name} has shape {a.shape}, expected {shape}{layout}")
+        if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+            raise ValueError(f"{type(obj).__name__}.{name} contains non-finite values")
+
+
 HARMONIC_ARRAYS = ("mass_density", "momentum_density", "volume_fraction", "count", "velocity",
                    "mass_density_stderr", "momentum_density_stderr", "velocity_stderr")
 
@@ -107,20 +118,10 @@ class InletHarmonics:
                 "count": (p, ny, nx), "velocity": (p, ny, nx, 3), "mass_density_stderr": (p, ny, nx),
                 "momentum_density_stderr": (p, ny, nx, 3), "velocity_stderr": (p, ny, nx, 3),
                 "velocity_p_value": (ny, nx, 3), "velocity_resolved": (ny, nx, 3)}
-        for name, shape in want.items():
-            a = np.asarray(getattr(self, name))
-            if a.shape != shape:
-                raise ValueError(f"InletHarmonics.{name} has shape {a.shape}, expected {shape}")
-            if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
-                raise ValueError(f"InletHarmonics.{name} contains non-finite values")
         if self.replicates_mass_density is not None:
             G = self.n_replicates
-            for name, shape in (("replicates_mass_density", (G, p, ny, nx)),
-                                ("replicates_momentum_density", (G, p, ny, nx, 3))):
-                a = np.asarray(getattr(self, name))
-                if a.shape != shape or not np.all(np.isfinite(a)):
-                    raise ValueError(f"InletHarmonics.{name} has shape {a.shape} (expected {shape}) or non-finite "
-                                     f"values")
+            want.update(replicates_mass_density=(G, p, ny, nx), replicates_momentum_density=(G, p, ny, nx, 3))
+        _check_arrays(self, want)
         if not (self.order >= 1 and self.omega > 0 and self.n_blocks >= 3 and 0 < self.alpha < 1
                 and self.mask_density >= 0):
             raise ValueError(f"InletHarmonics: order={self.order}, omega={self.omega}, n_blocks={self.n_blocks}, "
@@ -152,12 +153,7 @@ class InletFields:
         nt, ny, nx = len(self.phase_times), len(self.y), len(self.x)
         want = {"mass_density": (nt, ny, nx), "momentum_density": (nt, ny, nx, 3), "velocity": (nt, ny, nx, 3),
                 "mask": (nt, ny, nx), "volume_fraction": (nt, ny, nx), "count": (nt, ny, nx)}
-        for name, shape in want.items():
-            a = np.asarray(getattr(self, name))
-            if a.shape != shape:
-                raise ValueError(f"InletFields.{name} has shape {a.shape}, expected {shape} ([t, y, x])")
-            if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
-                raise ValueError(f"InletFields.{name} contains non-finite values")
+        _check_arrays(self, want, " ([t, y, x])")
         if not (self.period > 0):
             raise ValueError(f"InletFields.period must be > 0, got {self.period}")
         pt = np.asarray(self.phase_times)
