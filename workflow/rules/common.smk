@@ -38,7 +38,7 @@ def scene_values(*paths, exclude=()):
 
 # What each stage reads from the scene (upstream values reach a stage through its input files).
 DEM_VALUES = scene_values("seed", "gravity", "device", "particles", "walls", "contacts", "effects.dem", "dem",
-                          "cg.width_factor", "cg.plane_z", exclude=("device.rolls.gap_fem",))
+                          "cg.width_factor", "cg.plane_z", exclude=("device.rolls.gap_fem", "dem.checkpoint_interval"))
 CG_VALUES = scene_values("cg", "device.screw.omega_rpm", "device.screw.rotation", "device.planes")
 FEM_VALUES = scene_values("fem", "effects.fem", "device.rolls", "device.planes.z1", "particles.density")
 FIG_VALUES = scene_values("name", "fidelity", "description")
