@@ -11,7 +11,6 @@ from snakemake.utils import validate
 configfile: str(Path(workflow.basedir) / "config" / "default.yaml")
 validate(config, str(Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"))
 
-include: "workflow/rules/logged.smk"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/dem.smk"
 include: "workflow/rules/cg.smk"

@@ -5,6 +5,8 @@ import sys
 
 from pipeline.scene import SceneError, load_scene
 
+include: "logged.smk"   # every rule file that includes this one may wrap its command in logged()
+
 try:
     SCENE = load_scene(config["scene"])
 except SceneError as exc:
