@@ -673,7 +673,7 @@ def _dem_inlet_rate(path, st: FEMSettings, particle_density: float, n: int = 41,
     """The DEM's mass rate through the FEM inlet, in the FEM's units (relative density × m³/s):
     ∫ (ρ_CG/ρ_s) v_z dA over the inlet rectangle (|x| ≤ w_R/2, |y| ≤ h_in), mean over one period (midpoint rule on
     an n × n grid, n_t phases).  The FEM carries ρ_in ∫ v_z dA with ρ_in = 0.30 (thesis 3.2.4), so the two differ by
-    the CG solid fraction over ρ_in (docs/notes/2026-12-fem-flow-sessions.md, "Inlet density and mass flow")."""
+    the CG solid fraction over ρ_in (docs/notes/2026-12-fem-flow-history.md, "Inlet density and mass flow")."""
     from coarse_grain.keys import InletInterpolator
     from pipeline.contracts.inlet_fields import read_inlet_fields
     interp = InletInterpolator(read_inlet_fields(path), outside="clamp")

@@ -308,7 +308,7 @@ def _periodic_run(quick: bool):
     The full domain runs at T_S/48: at T_S/24 its Newton cuts 0–11 steps a period and the stored mass scatters by
     ±1–2.5 % of a period's inflow from period to period without settling (15 s measured); at T_S/48 no step is cut
     and the storage per period decays geometrically, −3.8, −1.9, −0.59, −0.14, −0.03, −0.008 % (periods ending
-    3.75–10 s; docs/notes/2026-12-fem-flow-sessions.md, "Eleventh session")."""
+    3.75–10 s; docs/notes/2026-12-fem-flow-history.md, "Eleventh session")."""
     from fem.stage import _default_speed, periodic_inlet, run_settings
     key = ("periodic", quick)
     if key not in _CACHE:
@@ -354,7 +354,7 @@ def case_mass_balance_tiny_nip(quick: bool = False) -> dict:
     """The tiny scene's nip (rolls d = 6 cm, w = 3 cm, gap 4.5 mm, 40 rpm; T_S = 0.3125 s; Q1, μ = 0.4 on rolls, seals
     and walls) cut at 45° roll angle, uniform feed at the mass-balance ribbon density 0.65: in steady state the
     outlet mass rate over the last period equals the inflow within 1 %, with storage and clipped mass below 1 %.
-    The full tiny domain (inlet at 75°) jams at the density ceiling instead (docs/notes/2026-12-fem-flow-sessions.md, "Mass"); this case
+    The full tiny domain (inlet at 75°) jams at the density ceiling instead (docs/notes/2026-12-fem-flow-history.md, "Mass"); this case
     shows that the scheme conserves mass on this geometry where the nip can pass the feed."""
     from fem.flow import FlowSettings
     from fem.stage import FEMSettings, _default_speed, run_settings, uniform_inlet

@@ -329,7 +329,7 @@ def collect_cases(stage: str, quick: bool) -> tuple[list[dict], list[str]]:
 
 
 def cmd_verify_list(args) -> int:
-    """The catalogued cases as Markdown (docs/verification.md embeds it); runs no case."""
+    """The catalogued cases as Markdown (docs/verification.md links the stage pages that embed it); runs no case."""
     from .verification import catalogue_markdown
 
     stages = list(VERIFY) if args.stage == "all" else [args.stage]
@@ -516,7 +516,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--json", action="store_true", help="print one JSON report on standard output")
     v.add_argument("--quick", action="store_true", help="the fast CI subset")
     v.add_argument("--list", action="store_true", help="list the cases (name, quantity, tolerance, reference) as "
-                   "Markdown without running them (docs/verification.md)")
+                   "Markdown without running them (the stage pages of docs/verification.md)")
     v.set_defaults(func=cmd_verify)
 
     ga = scene_cmd("gallery", "copy small versions of a scene's figures into docs/gallery/ (README)", cmd_gallery)
@@ -535,7 +535,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                     "(rungs already in the study folder are read back, not rerun)")
     st.add_argument("--docs", default=None, help="also write the Markdown table to this path")
     st.add_argument("--splice", default=None, help="write this scene's generated part (tables, plots, CSV copy) "
-                    "into this Markdown file between its BEGIN/END GENERATED markers (docs/accuracy-cost-tables.md)")
+                    "into this Markdown file between its BEGIN/END GENERATED markers "
+                    "(docs/notes/2026-12-accuracy-cost-tables.md)")
     st.add_argument("--img", default=None, help="folder of the copied plots and CSV (default: <splice dir>/img)")
     st.add_argument("--no-run", action="store_true", help="run no rung: rebuild the CSV, plots and tables from the "
                     "finished rungs in the study folder")

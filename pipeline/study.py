@@ -24,7 +24,7 @@ Noise floor of the DEM outputs (a DEM rung-to-rung difference below it says noth
   "realisation (seed)", whose error is the floor of an independent realisation, transient included.
 
 DEM rows whose error is below the larger available floor of their output get the status ``below noise``. Results go to
-``results/<scene>/study/accuracy_cost.csv`` with one log-log plot per stage; ``docs/accuracy-cost-tables.md`` is written
+``results/<scene>/study/accuracy_cost.csv`` with one log-log plot per stage; ``docs/notes/2026-12-accuracy-cost-tables.md`` is written
 from the CSV by :func:`write_markdown`.
 """
 from __future__ import annotations

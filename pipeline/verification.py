@@ -62,7 +62,7 @@ class Catalogue:
         entry = self._by_key.get((name, quantity))
         if entry is None:
             raise CatalogueError(f"verification case {name!r} ({quantity}) is not in the CATALOGUE of {self.module}; "
-                                 "add it there (docs/verification.md is generated from it)")
+                                 "add it there (the stage pages of docs/verification.md are generated from it)")
         if not _same(entry.tolerance, tolerance):
             raise CatalogueError(f"verification case {name!r} ({quantity}): tolerance {tolerance!r} differs from the "
                                  f"CATALOGUE of {self.module} ({entry.tolerance!r})")
@@ -114,7 +114,7 @@ def catalogue_of(modname: str) -> Catalogue | None:
 
 
 def catalogue_markdown(verify: dict[str, tuple[str, ...]]) -> str:
-    """Every catalogued case of every stage as Markdown tables (the generated part of docs/verification.md)."""
+    """Every catalogued case of the stages as Markdown tables (the stage pages linked from docs/verification.md)."""
     lines = []
     for stage, modules in verify.items():
         for modname in modules:

@@ -12,7 +12,7 @@ torque per roll.  Identical on any number of MPI ranks (point values and integra
   material is as fast as the roll or faster, the friction reversed); linear interpolation.  Johanson's nip region
   is contiguous with the gap by construction (it runs from α to the gap); an isolated slow-slip patch further
   upstream is not the nip (the "most upstream crossing" used before picked such a patch at ~20° on fine meshes and
-  made the angle jump from 13.8° to 21° between two meshes, docs/notes/2026-12-fem-flow-sessions.md "the mesh study");
+  made the angle jump from 13.8° to 21° between two meshes, docs/notes/2026-12-fem-flow-history.md "the mesh study");
 * force on each roll F = ∫ (p n − τ) ds, τ the Coulomb traction on the powder, torque T_x = ∫ [r × (p n − τ)]_x ds
   about the roll axis (N, N·m; sign: the separating force of the upper roll is +y).
 """

@@ -386,7 +386,7 @@ class NipFlow:
         # with the coarse inlet rows of the nip mesh (n_y = 2..4 elements over the 6 cm inlet height of the quick
         # scene) the nodal sampling of a CG field with zero patches and steep edges missed it by −41 % / +24 % /
         # +16 % at h = 4 / 2.86 / 2 mm, so the same CG field fed the FEM three different throughputs
-        # (docs/notes/2026-12-fem-flow-sessions.md, "Inlet flux of a CG field").  The nodal field keeps its shape and is scaled to Q.
+        # (docs/notes/2026-12-fem-flow-history.md, "Inlet flux of a CG field").  The nodal field keeps its shape and is scaled to Q.
         q_nodal = self.comm.allreduce(float(np.dot(self._inlet_wz, vals[self._inlet_own, 2])))
         q_cb = self.comm.allreduce(float(np.dot(
             self._inlet_qw, np.asarray(self.inlet(self._inlet_qx, t), float).reshape(-1, 3)[:, 2])))

@@ -1,4 +1,4 @@
-"""FEM flow on the tiny scene's nip (docs/notes/2026-12-fem-flow-sessions.md, "Mass" and "The ceiling"): cut at a 45° roll angle, with a
+"""FEM flow on the tiny scene's nip (docs/notes/2026-12-fem-flow-history.md, "Mass" and "The ceiling"): cut at a 45° roll angle, with a
 uniform feed at the mass-balance ribbon density 0.65, it reaches its steady state within three screw periods with the
 inlet mass rate equal to the outlet mass rate and no density clipping; the full tiny domain (from 76°) packs to full
 density upstream of the gap, and balances its mass only because the density ceiling keeps the mass pressed past it

@@ -15,8 +15,9 @@ MAX_BYTES = 15 * 1024
 GENERATED = {
     "scenes.md": "tests/pipeline/test_scene_schema.py::test_docs_scene_reference_is_current",
     "effects.md": "tests/pipeline/test_scene_schema.py::test_docs_effects_table_is_current",
-    "verification.md": "tests/pipeline/test_verification.py::test_docs_verification_lists_the_catalogue",
-    "accuracy-cost-tables.md": "rollcomp study accuracy-cost --splice (BEGIN/END GENERATED markers)",
+    "verification-dem.md": "tests/pipeline/test_verification.py::test_docs_verification_lists_the_catalogue",
+    "verification-cg.md": "tests/pipeline/test_verification.py::test_docs_verification_lists_the_catalogue",
+    "verification-fem.md": "tests/pipeline/test_verification.py::test_docs_verification_lists_the_catalogue",
 }
 #: pages over the limit whose cut belongs to another piece of work; each must still be over (else drop it here)
 OVERSIZE_PENDING: dict[str, str] = {}

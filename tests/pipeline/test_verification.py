@@ -1,5 +1,5 @@
-"""The static case catalogues (pipeline/verification.py): complete, current in docs/verification.md, and checked
-against what the case functions report. Runs no verification case."""
+"""The static case catalogues (pipeline/verification.py): complete, current in the stage pages of
+docs/verification.md, and checked against what the case functions report. Runs no verification case."""
 from pathlib import Path
 
 import pytest
@@ -18,9 +18,11 @@ def test_every_verify_module_has_a_catalogue(modname):
     assert all(c.reference and c.tolerance >= 0 for c in cat)
 
 
-def test_docs_verification_lists_the_catalogue():
-    """docs/verification.md embeds `rollcomp verify --list`; regenerate its tables with it if this fails."""
-    assert catalogue_markdown(cli.VERIFY) in (ROOT / "docs" / "verification.md").read_text()
+@pytest.mark.parametrize("stage", list(cli.VERIFY))
+def test_docs_verification_lists_the_catalogue(stage):
+    """A stage page of docs/verification.md embeds `rollcomp verify --list STAGE`; regenerate it if this fails."""
+    text = (ROOT / "docs" / f"verification-{stage}.md").read_text()
+    assert catalogue_markdown({stage: cli.VERIFY[stage]}) in text
 
 
 def test_cg_catalogue_matches_its_cases():

@@ -1,3 +1,7 @@
+# the generated accuracy-cost tables: a dated measurement record (docs/accuracy-cost.md is the reference page)
+TABLES_PAGE = "docs/notes/2026-12-accuracy-cost-tables.md"
+
+
 rule accuracy_cost:
     """Fidelity ladders of every stage: error against wall time (pipeline/study.py), CSV, plots and a table."""
     input:
@@ -20,7 +24,7 @@ rule accuracy_cost:
 
 
 rule accuracy_cost_docs:
-    """The study above, then this scene's generated part of docs/accuracy-cost-tables.md (between its BEGIN/END GENERATED
+    """The study above, then this scene's generated part of docs/notes/2026-12-accuracy-cost-tables.md (between its BEGIN/END GENERATED
     markers; the hand-written reading outside them is kept) with the plots and the CSV in docs/img/. The doc is not a
     declared output (Snakemake would delete it before the job): the stamp file is."""
     input:
@@ -30,12 +34,12 @@ rule accuracy_cost_docs:
     log:
         f"{R}/logs/accuracy_cost_docs.log",
     shell:
-        f"{ROLLCOMP} study accuracy-cost {SCENE_FILE} --from-csv {{input.csv}} --splice docs/accuracy-cost-tables.md "
+        f"{ROLLCOMP} study accuracy-cost {SCENE_FILE} --from-csv {{input.csv}} --splice {TABLES_PAGE} --img docs/img "
         "> {output.stamp} 2> {log}"
 
 
 rule accuracy_cost_docs_from_data:
-    """Regenerate this scene's part of docs/accuracy-cost-tables.md and its plots from the committed CSV
+    """Regenerate this scene's part of docs/notes/2026-12-accuracy-cost-tables.md and its plots from the committed CSV
     (docs/img/accuracy_cost_<scene>.csv) without running any rung: seconds."""
     input:
         csv=f"docs/img/accuracy_cost_{SCENE.name.removeprefix('b050h_')}.csv",
@@ -44,5 +48,5 @@ rule accuracy_cost_docs_from_data:
     log:
         f"{R}/logs/accuracy_cost_docs_from_data.log",
     shell:
-        f"{ROLLCOMP} study accuracy-cost {SCENE_FILE} --from-csv {{input.csv}} --splice docs/accuracy-cost-tables.md "
+        f"{ROLLCOMP} study accuracy-cost {SCENE_FILE} --from-csv {{input.csv}} --splice {TABLES_PAGE} --img docs/img "
         "> {output.stamp} 2> {log}"
