@@ -54,14 +54,7 @@ THESIS_WIDTH = 2.25e-3  # Δ = 2.5 r_P, r_P = 0.9 mm
 
 
 def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
-    CATALOGUE.check(name, quantity, tolerance)
-    expected, measured = float(expected), float(measured)
-    if rel_error is None:
-        rel_error = abs(measured - expected) / abs(expected) if expected != 0 else abs(measured - expected)
-    rel_error = float(rel_error)
-    return {"name": name, "quantity": quantity, "unit": unit, "expected": expected, "measured": measured,
-            "rel_error": rel_error, "tolerance": float(tolerance),
-            "passed": bool(math.isfinite(rel_error) and rel_error <= tolerance), "parameters": parameters}
+    return CATALOGUE.record(name, quantity, unit, expected, measured, tolerance, parameters, rel_error)
 
 
 # -- kernels ----------------------------------------------------------------------------------------

@@ -75,11 +75,8 @@ CATALOGUE = _catalogue()
 
 
 def _case(name, quantity, unit, expected, measured, tol, params, absolute=False):
-    CATALOGUE.check(name, quantity, tol)
-    rel = abs(measured - expected) if absolute else abs(measured - expected) / abs(expected)
-    return {"name": name, "quantity": quantity, "unit": unit, "expected": float(expected),
-            "measured": float(measured), "rel_error": float(rel), "tolerance": float(tol),
-            "passed": bool(rel <= tol), "parameters": params}
+    return CATALOGUE.record(name, quantity, unit, expected, measured, tol, params,
+                            abs(measured - expected) if absolute else None)
 
 
 def hertz_theory(m_eff, r_eff, y_eff, v_rel):

@@ -41,14 +41,7 @@ CATALOGUE = Catalogue(__name__, [
 
 
 def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
-    CATALOGUE.check(name, quantity, tolerance)
-    expected, measured = float(expected), float(measured)
-    if rel_error is None:
-        rel_error = abs(measured - expected) / abs(expected) if expected != 0 else abs(measured)
-    rel_error = float(rel_error)
-    return {"name": name, "quantity": quantity, "unit": unit, "expected": expected, "measured": measured,
-            "rel_error": rel_error, "tolerance": float(tolerance),
-            "passed": bool(np.isfinite(rel_error) and rel_error <= tolerance), "parameters": parameters}
+    return CATALOGUE.record(name, quantity, unit, expected, measured, tolerance, parameters, rel_error)
 
 
 def _base(quick: bool, **flow_kw):

@@ -68,6 +68,20 @@ class Catalogue:
                                  f"CATALOGUE of {self.module} ({entry.tolerance!r})")
         return entry
 
+    def record(self, name: str, quantity: str, unit: str, expected, measured, tolerance: float, parameters: dict,
+               rel_error=None) -> dict:
+        """The verification dict of one case (docs/verification.md), checked against this catalogue:
+        ``rel_error`` defaults to |measured − expected|/|expected| (|measured − expected| where expected is 0); the
+        case passes when it is finite and at most ``tolerance``."""
+        self.check(name, quantity, tolerance)
+        expected, measured = float(expected), float(measured)
+        if rel_error is None:
+            rel_error = abs(measured - expected) / abs(expected) if expected != 0 else abs(measured - expected)
+        rel_error = float(rel_error)
+        return {"name": name, "quantity": quantity, "unit": unit, "expected": expected, "measured": measured,
+                "rel_error": rel_error, "tolerance": float(tolerance),
+                "passed": bool(math.isfinite(rel_error) and rel_error <= tolerance), "parameters": parameters}
+
     def compare(self, cases: list[dict], quick: bool) -> list[dict]:
         """The reported cases, each failed where it disagrees with the catalogue, plus a failed entry for every
         catalogued case of this set that was not reported."""

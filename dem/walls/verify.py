@@ -59,12 +59,7 @@ def _catalogue():
 
 
 def _case(name, quantity, unit, expected, measured, rel_error, tolerance, parameters):
-    CATALOGUE.check(name, quantity, tolerance)
-    measured = float(measured)
-    rel_error = float(rel_error)
-    return dict(name=name, quantity=quantity, unit=unit, expected=float(expected), measured=measured,
-                rel_error=rel_error, tolerance=float(tolerance),
-                passed=bool(math.isfinite(rel_error) and rel_error <= tolerance), parameters=parameters)
+    return CATALOGUE.record(name, quantity, unit, expected, measured, tolerance, parameters, rel_error)
 
 
 def _shapes():

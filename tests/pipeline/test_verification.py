@@ -40,7 +40,7 @@ def test_case_helper_refuses_uncatalogued_case(modname):
         mod.CATALOGUE.check("no_such_case", entry.quantity, entry.tolerance)
     with pytest.raises(CatalogueError, match="tolerance"):
         mod.CATALOGUE.check(entry.name, entry.quantity, entry.tolerance * 2 + 1)
-    assert "CATALOGUE.check(" in Path(mod.__file__).read_text()   # the module's _case helper calls the check
+    assert "CATALOGUE.record(" in Path(mod.__file__).read_text()   # the module's _case goes through the catalogue
 
 
 def test_compare_fails_drift_both_ways():
