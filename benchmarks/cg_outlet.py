@@ -77,13 +77,16 @@ def main(argv=None):
     from coarse_grain.stage import CGSettings, inlet_fields_from_snapshots_of
 
     n_per = int(a.snapshots * dt / (2 * math.pi / omega) + 1e-9)
+    if n_per < 2:
+        print(f"  phase average: not timed ({a.snapshots} snapshots are {n_per} screw periods; it needs 2)")
+        return
     for method in ("harmonic", "bins"):
         st = CGSettings(n_periods=n_per, phase_method=method, harmonics=a.harmonics, chamber_width=None)
         t0 = time.perf_counter()
         inlet_fields_from_snapshots_of(st, f, t_ref=0.0)
         t_ph = time.perf_counter() - t0
-        print(f"  phase average, {method:8s} ({n_per} periods{', K = %d' % a.harmonics if method == 'harmonic' else ''})"
-              f" {t_ph:6.2f} s   -> CG + phase average, data generation included: {t_all + t_ph:6.2f} s "
+        what = f"{n_per} periods" + (f", K = {a.harmonics}" if method == "harmonic" else "")
+        print(f"  phase average, {method:8s} ({what}) {t_ph:6.2f} s   -> CG + phase average, data generation included: {t_all + t_ph:6.2f} s "
               f"(target <= 30 s)")
 
 

@@ -37,7 +37,6 @@ def series_signal(times, values, *, omega: float, order: int, t_ref: float, alph
     y = np.asarray(values, float).reshape(t.size, -1)
     f = harmonic_fit(t, y, omega=omega, order=order, t_ref=t_ref, blocks_per_period=blocks_per_period,
                      min_periods=2.0)
-    p = f.coef.shape[0]
     amp, ph = f.amplitude(1), f.phase(1)
     q = stats.t.ppf(0.975, f.dof)
     amp_ci = q * jackknife_stderr(amp, np.hypot(f.replicates[:, 1], f.replicates[:, 2]))

@@ -147,10 +147,8 @@ def settings_from_scene(scene) -> CGSettings:
 def inlet_fields_from_snapshots(settings: CGSettings, snapshots, t_ref: float | None = None,
                                 t_start: float | None = None):
     """CG every snapshot on the settings' grid and phase-average over N periods from ``t_start`` (default
-    ``t_ref``) with the phase measured from ``t_ref``: (InletFields, SnapshotFields, PhaseAveraged or HarmonicFit of
-    the mass density). ``settings.phase_method`` picks the harmonic fit or eq. 3.11's bins."""
-    from pipeline.contracts.inlet_fields import InletFields
-
+    ``t_ref``) with the phase measured from ``t_ref``: (InletFields, SnapshotFields, PhaseAveraged of the bins or
+    None for the harmonic fit). ``settings.phase_method`` picks the harmonic fit or eq. 3.11's bins."""
     g = settings.grid()
     snaps = coarse_grain(g, snapshots, kernel=settings.kernel, width=settings.width, mode=settings.mode,
                          slab_thickness=settings.slab_thickness)
@@ -533,7 +531,7 @@ def _screw_signal(settings: CGSettings, ts: dict, valid, thr, t_ref: float, t_en
 def _inlet_harmonic_metrics(settings: CGSettings, fields, snaps, t_ref: float, t_end: float, origin: float) -> dict:
     """Share of the inlet nodes whose velocity's first harmonic is resolved, and the cross-validated order."""
     h = fields.harmonic
-    valid = h.mass_density[0] >= h.mask_density     # nodes whose mean density carries a velocity
+    valid = h.velocity_nodes
     n = int(valid.sum())
     out = {"order": h.order, "n_blocks": h.n_blocks, "alpha": h.alpha, "valid_nodes": n}
     for c, name in enumerate(COMPONENTS):

@@ -93,6 +93,11 @@ class InletHarmonics:
     replicates_momentum_density: np.ndarray | None = None
 
     @property
+    def velocity_nodes(self) -> np.ndarray:
+        """(ny, nx) bool: nodes whose mean density reaches ``mask_density``, where the velocity harmonics exist."""
+        return np.asarray(self.mass_density)[0] >= self.mask_density
+
+    @property
     def n_replicates(self) -> int:
         return 0 if self.replicates_mass_density is None else int(np.shape(self.replicates_mass_density)[0])
 

@@ -330,8 +330,7 @@ def inlet_harmonic(scene, root, out):
     f = _inlet(root)
     if f.harmonic is None:
         raise ValueError("inlet_fields.h5 holds the bin average (cg.phase_method: bins): no harmonic fit to map")
-    valid = f.harmonic.mass_density[0] >= f.harmonic.mask_density
-    plot_inlet_harmonic(out, x=f.x, y=f.y, harmonic=f.harmonic, mask=valid, caption=_caption(scene),
+    plot_inlet_harmonic(out, x=f.x, y=f.y, harmonic=f.harmonic, mask=f.harmonic.velocity_nodes, caption=_caption(scene),
                         note=figure_note(scene, "inlet_harmonic", root))
 
 

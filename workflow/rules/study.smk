@@ -24,8 +24,8 @@ rule accuracy_cost:
 
 
 rule accuracy_cost_docs:
-    """The study above, then this scene's generated part of docs/notes/2026-12-accuracy-cost-tables.md (between its BEGIN/END GENERATED
-    markers; the hand-written reading outside them is kept) with the plots and the CSV in docs/img/. The doc is not a
+    """The study above, then this scene's generated part of TABLES_PAGE (between its BEGIN/END GENERATED markers; the
+    hand-written reading outside them is kept) with the plots and the CSV in docs/img/. The doc is not a
     declared output (Snakemake would delete it before the job): the stamp file is."""
     input:
         csv=rules.accuracy_cost.output.csv,
@@ -39,7 +39,7 @@ rule accuracy_cost_docs:
 
 
 rule accuracy_cost_docs_from_data:
-    """Regenerate this scene's part of docs/notes/2026-12-accuracy-cost-tables.md and its plots from the committed CSV
+    """Regenerate this scene's part of TABLES_PAGE and its plots from the committed CSV
     (docs/img/accuracy_cost_<scene>.csv) without running any rung: seconds."""
     input:
         csv=f"docs/img/accuracy_cost_{SCENE.name.removeprefix('b050h_')}.csv",
