@@ -687,22 +687,9 @@ def _boolean_problems(data: Any, model: type[BaseModel], loc: tuple = ()) -> lis
 
 def _unit_of(loc: tuple) -> str:
     """Unit declared for the field at ``loc`` (walking the nested models), or ''."""
-    model: Any = Scene
-    unit = ""
-    for part in loc:
-        if part in ("b050h", "conveyor"):
-            model = B050HDevice if part == "b050h" else ConveyorDevice
-            continue
-        fields = getattr(model, "model_fields", None)
-        if not fields or part not in fields:
-            return ""
-        fi = fields[part]
-        unit = (fi.json_schema_extra or {}).get("unit", "")
-        ann = fi.annotation
-        model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else (Scene if part == "device" else None)
-        if part == "device":
-            model = None  # resolved by the discriminator tag that follows in the location
-    return unit
+    fields = getattr(_model_at(tuple(loc[:-1])), "model_fields", None) if loc else None
+    fi = fields.get(loc[-1]) if fields else None
+    return (fi.json_schema_extra or {}).get("unit", "") if fi is not None else ""
 
 
 def parse_scene(data: Any, source: str = "<scene>", text: str = "") -> Scene:
