@@ -29,9 +29,8 @@ import math
 
 import numpy as np
 
-from dem.walls.builder import revolution_segment
-from dem.walls.triangulate import (_dedupe, _grid, _join, _n, _revolution, frame_from_axis, helicoid_param,
-                                   helicoid_points, triangulate)
+from dem.walls.frames import frame_from_axis, helicoid_param, revolution_segment
+from dem.walls.triangulate import _dedupe, _grid, _join, _n, _revolution, helicoid_points, triangulate
 
 __all__ = ["lean_triangles", "sagitta", "flank_radial_cells", "helicoid_flank_deviation"]
 

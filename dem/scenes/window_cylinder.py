@@ -19,6 +19,8 @@ import math
 import numpy as np
 from numba import njit
 
+from dem.walls.frames import frame_from_axis
+
 __all__ = ["window_closest", "triangulate_window", "window_par"]
 
 
@@ -51,8 +53,6 @@ def window_par(params) -> list:
 
 def triangulate_window(params, resolution):
     """(vertices, faces) of the window cylinder (m), edges no longer than ``resolution``."""
-    from dem.walls.triangulate import frame_from_axis  # noqa: PLC0415
-
     R, z0, z1, pa, pb = window_par(params)
     u, v, a = frame_from_axis(params["axis_dir"], np.array([1.0, 0.0, 0.0]))
     o = np.asarray(params["axis_point"], float)

@@ -19,9 +19,10 @@ import numpy as np
 from .layout import (HELICOID, MAXSEG, MESH, NPAR, PLANE, RECTANGLE, REVOLUTION, SOLID_CYLINDER, WallArrays,
                      WallInputError)
 from .mesh_build import prepare_mesh
-from .triangulate import frame_from_axis, helicoid_param, triangulate
+from .frames import frame_from_axis, helicoid_param, revolution_segment
+from .triangulate import triangulate
 
-__all__ = ["WallSet", "revolution_segment"]
+__all__ = ["WallSet"]
 
 
 def _vec3(name, value):
@@ -73,29 +74,6 @@ def _phi_range(shape, phi_range):
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < hi - lo <= 2 * math.pi):
         raise WallInputError(f"{shape}: phi_range = {phi_range!r}; need 0 < phi_to - phi_from <= 2 pi")
     return lo, hi
-
-
-def revolution_segment(kind, p):
-    """(origin, (u, v, a), (ρ0, z0, ρ1, z1, side, φ_lo, span)) of a cylinder / cone / disc / annulus from builder
-    params."""
-    pr = p.get("phi_range")
-    sector = (-math.pi, 2 * math.pi) if pr is None else (pr[0], pr[1] - pr[0])
-    if kind in ("cylinder", "cone"):
-        origin = np.asarray(p["axis_point"], float)
-        frame = frame_from_axis(p["axis_dir"], p.get("u_dir"))
-        if kind == "cylinder":
-            seg = (p["radius"], p["z_min"], p["radius"], p["z_max"])
-        else:
-            seg = (p["r_min_z"], p["z_min"], p["r_max_z"], p["z_max"])
-        # (dz, −dρ) points away from the axis for z_max > z_min; inner walls face the axis
-        side = -1.0 if p.get("inner", True) else 1.0
-    else:
-        origin = np.asarray(p["center"], float)
-        frame = frame_from_axis(p["normal"], p.get("u_dir"))
-        rin = p.get("r_inner", 0.0)
-        seg = (rin, 0.0, p["radius"] if kind == "disc" else p["r_outer"], 0.0)
-        side = -1.0  # (dz, −dρ) = (0, −L) is −a: side −1 orients the normal along +normal
-    return origin, frame, (*seg, side, *sector)
 
 
 class WallSet:

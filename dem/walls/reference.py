@@ -12,8 +12,7 @@ import math
 
 import numpy as np
 
-from .builder import revolution_segment
-from .triangulate import frame_from_axis, helicoid_param
+from .frames import frame_from_axis, helicoid_param, revolution_segment
 
 __all__ = ["patches", "reference_distance", "inside_solid"]
 

@@ -11,28 +11,12 @@ import math
 
 import numpy as np
 
+from .frames import frame_from_axis, helicoid_param, revolution_segment
 from .layout import WallInputError
 
-__all__ = ["triangulate", "frame_from_axis", "KINDS"]
+__all__ = ["triangulate", "KINDS"]
 
 KINDS = ("plane", "rectangle", "cylinder", "cone", "disc", "annulus", "roll", "helicoid")
-
-
-def frame_from_axis(a, u_hint=None):
-    """Orthonormal (u, v, a) with a = normalised axis; u along ``u_hint`` projected (or a fixed choice)."""
-    a = np.asarray(a, dtype=float)
-    a = a / np.linalg.norm(a)
-    if u_hint is not None:
-        u = np.asarray(u_hint, dtype=float)
-        u = u - a * (u @ a)
-        if np.linalg.norm(u) < 1e-12:
-            raise WallInputError(f"u_dir = {u_hint!r} is parallel to the axis {a.tolist()}; give a perpendicular one")
-    else:
-        trial = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        u = trial - a * (trial @ a)
-    u = u / np.linalg.norm(u)
-    v = np.cross(a, u)
-    return u, v, a
 
 
 def _grid(P, closed_u=False):
@@ -130,19 +114,6 @@ def _helicoid(p, res):
     return _join(parts)
 
 
-def helicoid_param(p):
-    """(λ, ψ_s, ψ_e, z_ref) of a helicoid from its builder parameters (see WallSet.add_helicoid)."""
-    lam = p["handedness"] * p["pitch"] / (2 * math.pi)
-    phase = p.get("phase", 0.0)
-    zs, ze = p["z_start"], p["z_end"]
-    ps = phase
-    pe = phase + (ze - zs) / lam
-    zref = zs - lam * phase
-    if pe < ps:
-        ps, pe = pe, ps
-    return lam, ps, pe, zref
-
-
 def triangulate(kind, params, resolution):
     """Triangulate an analytic shape; see the module docstring."""
     res = float(resolution)
@@ -158,7 +129,6 @@ def triangulate(kind, params, resolution):
         c = np.asarray(p["corner"], float)
         return _dedupe(*_rect(c, np.asarray(p["edge1"], float), np.asarray(p["edge2"], float), res))
     if kind in ("cylinder", "cone", "disc", "annulus"):
-        from .builder import revolution_segment
         origin, (u, v, a), (r0, z0, r1, z1, _, phlo, span) = revolution_segment(kind, p)
         return _dedupe(*_revolution(origin, u, v, a, r0, z0, r1, z1, res, phlo, span))
     if kind == "roll":
