@@ -19,10 +19,11 @@ The system is steady at t when Σ < threshold at every plane and every sample t'
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["CrossingCounter", "SteadyStateDetector", "sigma_series", "period_mean"]
+__all__ = ["CrossingCounter", "SteadyStateDetector", "Series", "sigma_series", "period_mean"]
 
 
 class CrossingCounter:
@@ -161,3 +162,20 @@ class SteadyStateDetector:
         sig = np.abs(vt[win] - vs) / vs
         self.last_sigma = sig.max(0)
         return bool(np.all(sig < self.threshold))
+
+
+@dataclass
+class Series:
+    """The sampled throughput of a run (throughput.h5): times, per-plane rates, phase codes, extra columns."""
+
+    times: list = field(default_factory=list)
+    rate: list = field(default_factory=list)
+    phase: list = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+
+    def add(self, t, rate, phase, **kw):
+        self.times.append(t)
+        self.rate.append(rate)
+        self.phase.append(phase)
+        for k, v in kw.items():
+            self.extra.setdefault(k, []).append(v)

@@ -40,7 +40,6 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -52,7 +51,7 @@ from pipeline import interrupt as _interrupt
 from pipeline.progress import StageProgress
 
 from .b050h import B050HGeometry, b050h_geometry, inside_device
-from .monitors import CrossingCounter, SteadyStateDetector
+from .monitors import CrossingCounter, Series, SteadyStateDetector
 from .prefill import prefill, top_up
 from . import restart
 from .walls import DeviceWalls, build_device_walls
@@ -85,21 +84,6 @@ def materials_of(scene) -> MaterialTable:
         mt.set_cohesion(0, 1, **wall_law)   # walls not adhesive unless contacts.cohesion_wall says so
         mt.set_cohesion(1, 1, **wall_law)
     return mt
-
-
-@dataclass
-class Series:
-    times: list = field(default_factory=list)
-    rate: list = field(default_factory=list)
-    phase: list = field(default_factory=list)
-    extra: dict = field(default_factory=dict)
-
-    def add(self, t, rate, phase, **kw):
-        self.times.append(t)
-        self.rate.append(rate)
-        self.phase.append(phase)
-        for k, v in kw.items():
-            self.extra.setdefault(k, []).append(v)
 
 
 class B050HRun:

@@ -24,7 +24,7 @@ import numpy as np
 
 from dem.checkpoint import read_extra
 
-from .monitors import SteadyStateDetector
+from .monitors import Series, SteadyStateDetector
 
 __all__ = ["FORMAT", "CHECKPOINT", "LOCALS", "dem_values", "fingerprint", "save", "load", "restore",
            "ResumeRefused"]
@@ -127,7 +127,6 @@ def load(path, run) -> dict:
 
 def restore(run, extra: dict) -> dict:
     """Put the checkpoint's run state into ``run``; returns the run() locals (with ``detector``)."""
-    from .phases import Series  # noqa: PLC0415
     meta = extra["meta"]
     for k, v in meta["run"].items():
         setattr(run, k, v)
