@@ -102,7 +102,7 @@ def test_fem_ladder_with_synthetic_runner(tmp_path):
 
 
 def test_every_rung_name_is_a_valid_scene_name():
-    from pipeline.study import _rung_scene, _slug
+    from pipeline.study.run import _rung_scene, _slug
     scene = load_scene(ROOT / "scenes" / "tiny.yaml")
     base = scene.model_dump(mode="json")
     for lad in ladders(scene):
@@ -200,7 +200,8 @@ def test_pipeline_rungs_reuse_the_dem_ladder_runs_and_never_run_the_dem(tmp_path
     """The end-to-end ladder links a finished DEM ladder rung's output, runs only the FEM, adds the reused runs'
     times; a rung without its DEM run is skipped; the seed rung is the floor of the end-to-end outputs."""
     import json
-    from pipeline.study import DEM_THROUGH_FEM_KNOB, PRESET_KNOB, _first_stage
+    from pipeline.study import DEM_THROUGH_FEM_KNOB, PRESET_KNOB
+    from pipeline.study.run import _first_stage
 
     assert _first_stage({"fem.mesh.size": 1}) == "fem" and _first_stage({"cg.n_periods": 1}) == "cg"
     assert _first_stage({"seed": 3, "fem.n_periods": 2}) == "dem"

@@ -3,7 +3,7 @@ TABLES_PAGE = "docs/notes/2026-12-accuracy-cost-tables.md"
 
 
 rule accuracy_cost:
-    """Fidelity ladders of every stage: error against wall time (pipeline/study.py), CSV, plots and a table."""
+    """Fidelity ladders of every stage: error against wall time (pipeline/study/), CSV, plots and a table."""
     input:
         rules.cg.output.fields,
     output:
