@@ -34,6 +34,8 @@ class FEMInputError(ValueError):
 
 
 RATE0_REL_MIN = 3e-2     # smallest ε̇_0 / ε̇_ref the scene adaptor passes on (see docs/fem-flow.md)
+PERIODIC_RUN = 2         # consecutive periods that must meet the periodic criterion
+PERIODIC_MIN_PERIODS = PERIODIC_RUN + 1   # the first period has no recorded start, so no budget
 
 #: names of FlowSettings, FEMSettings, NipGeometry and NipMeshParams -> the scene keys they are made from
 SCENE_KEYS = {
@@ -43,6 +45,7 @@ SCENE_KEYS = {
     "dt": "fem.steps_per_period", "outlet": "fem.outlet", "inlet_components": "fem.inlet_components",
     "ceiling_mode": "fem.ceiling_mode", "period": "device.screw.omega_rpm", "t_end": "fem.n_periods",
     "t_max": "fem.max_periods", "periodic_tol": "fem.periodic_tolerance",
+    "periodic_map_tol": "fem.periodic_map_tolerance", "z_cg": "device.planes.z1",
     "ribbon_density_target": "fem.ribbon_density_target", "trace_offset": "fem.trace_offset", "alpha": "fem.alpha",
     "uniform_velocity": "fem.uniform_inlet_velocity", "d_roll": "device.rolls.diameter", "w_roll": "device.rolls.width",
     "gap": "device.rolls.gap_fem", "w_chamber": "device.chamber.width", "z_in": "device.planes.z1",
@@ -61,6 +64,12 @@ def _scene_message(msg: str) -> str:
     msg = _NAME.sub(sub, msg)
     m = re.match(r"([\w.]+) = (.+?):? (must|allowed|at least)(.*)$", msg, re.S)
     return f"{m.group(1)}: got {m.group(2)}; {m.group(3)}{m.group(4)}" if m else msg
+
+
+def _gap_angle_floor(scene) -> float:
+    """The smallest inlet roll angle [rad] that leaves 4 element lengths fem.mesh.size between inlet and gap."""
+    R = scene.device.rolls.diameter / 2
+    return math.asin(min(4 * scene.fem.mesh.size / R, 1.0))
 
 
 def _scene_problems(scene) -> list[str]:
@@ -96,6 +105,15 @@ def _scene_problems(scene) -> list[str]:
         out.append(f"device.screw.omega_rpm: got {dev.screw.omega_rpm!r}; the screw period T_S = {period:.4g} s must "
                    f"lie in 1e-4 ... 1e4 s for the FEM")
     n_max = max(fs.n_periods, fs.max_periods or 0.0)
+    if fs.max_periods is not None and n_max < PERIODIC_MIN_PERIODS:
+        out.append(f"fem.max_periods: got {fs.max_periods!r}; the periodic criterion compares {PERIODIC_RUN} "
+                   f"consecutive complete periods after the first, so it cannot be met in fewer than "
+                   f"{PERIODIC_MIN_PERIODS} periods: allowed >= {PERIODIC_MIN_PERIODS} (or null: stop at "
+                   f"fem.n_periods)")
+    if fs.inlet_angle is not None and fs.inlet_angle * math.pi / 180 < _gap_angle_floor(scene):
+        out.append(f"fem.inlet_angle: got {fs.inlet_angle!r}; the FEM domain needs at least 4 element rows "
+                   f"between the inlet and the gap: allowed >= {math.degrees(_gap_angle_floor(scene)):.3g} deg on "
+                   f"this mesh (fem.mesh.size = {fs.mesh.size})")
     if n_max * period > 1e5:
         key = "fem.max_periods" if fs.max_periods is not None and fs.max_periods > fs.n_periods else "fem.n_periods"
         out.append(f"{key}: got {n_max!r}; {n_max:g} screw periods of {period:.4g} s exceed the FEM's 1e5 s")
@@ -130,6 +148,8 @@ class FEMSettings:
     trace_offset: float = 0.005          # m, A and B from the seals
     fields_every: int = 6                # write the field files every n steps (0: only the last)
     alpha: float = 0.01                  # DPC transition parameter α (eq. 3.4, 3.5)
+    z_cg: float | None = None            # m, the CG plane the feed is given on (None: the inlet plane itself)
+    periodic_map_tol: float = 0.01       # periodic state: the ribbon map changes by less than this between periods
     notes: tuple = ()                    # adaptor notes (e.g. a clipped regularisation), copied to metrics.json
 
     def __post_init__(self):
@@ -142,12 +162,16 @@ class FEMSettings:
         if self.flow is None:
             object.__setattr__(self, "flow", FlowSettings())
         for name, lo, hi in (("period", 1e-4, 1e4), ("t_end", 1e-6, 1e5), ("ribbon_density_target", 0.05, 0.99),
-                             ("trace_offset", 0.0, 1.0), ("periodic_tol", 1e-9, 1.0)):
+                             ("trace_offset", 0.0, 1.0), ("periodic_tol", 1e-9, 1.0),
+                             ("periodic_map_tol", 1e-9, 1.0)):
             v = getattr(self, name)
             if not (np.isfinite(v) and lo <= v <= hi):
                 raise FEMInputError(f"FEMSettings.{name} = {v!r}: allowed {lo} ... {hi}")
         if self.t_max is not None and not (np.isfinite(self.t_max) and self.t_end <= self.t_max <= 1e5):
             raise FEMInputError(f"FEMSettings.t_max = {self.t_max!r}: allowed t_end ({self.t_end}) ... 1e5 s")
+        if self.z_cg is not None and not (np.isfinite(self.z_cg) and self.z_cg <= self.geometry.z_in + 1e-12):
+            raise FEMInputError(f"FEMSettings.z_cg = {self.z_cg!r}: the CG plane must lie upstream of the inlet "
+                                f"z_in = {self.geometry.z_in}")
         if not 2 * self.trace_offset < self.geometry.w_roll:
             raise FEMInputError(f"FEMSettings.trace_offset = {self.trace_offset} m must be below half the roll width "
                                 f"{self.geometry.w_roll / 2} m")
@@ -179,7 +203,7 @@ def _settings_from_scene(scene) -> FEMSettings:
     dev = scene.device
     r, pl, fs = dev.rolls, dev.planes, scene.fem
     geo = NipGeometry(d_roll=r.diameter, w_roll=r.width, gap=r.gap_fem, w_chamber=dev.chamber.width,
-                      z_in=pl.z1, z_gap=pl.z4)
+                      z_in=inlet_plane(scene), z_gap=pl.z4)
     h = fs.mesh.size
     h_gap = fs.mesh.size * fs.mesh.refinement
     mp = NipMeshParams(n_z=max(4, math.ceil((geo.z_gap - geo.z_in) / h)), n_y=max(2, math.ceil(geo.gap / h_gap)),
@@ -204,8 +228,19 @@ def _settings_from_scene(scene) -> FEMSettings:
     return FEMSettings(geometry=geo, mesh=mp, flow=flow, period=period, t_end=fs.n_periods * period, t_max=t_max,
                        periodic_tol=fs.periodic_tolerance,
                        uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset, alpha=fs.alpha,
-                       ribbon_density_target=fs.ribbon_density_target,
-                       notes=notes)
+                       ribbon_density_target=fs.ribbon_density_target, z_cg=pl.z1,
+                       periodic_map_tol=fs.periodic_map_tolerance, notes=notes)
+
+
+def inlet_plane(scene) -> float:
+    """z of the FEM inlet plane [m]: the roll angle ``fem.inlet_angle`` θ_in, z_in = z4 − R sin θ_in, or the CG
+    plane z1 where that lies downstream of it (or where the key is null: the thesis' domain)."""
+    dev, fs = scene.device, scene.fem
+    z1 = dev.planes.z1
+    if fs.inlet_angle is None:
+        return z1
+    R = dev.rolls.diameter / 2
+    return max(z1, dev.planes.z4 - R * math.sin(math.radians(fs.inlet_angle)))
 
 
 def preflight(scene) -> FEMSettings:
@@ -221,7 +256,7 @@ def preflight(scene) -> FEMSettings:
     if scene.effects.fem.inlet == "uniform":
         g, fl = st.geometry, st.flow
         U = st.uniform_velocity or _default_speed(st)
-        a_in = float(g.area(g.z_in))
+        a_in = float(g.area(feed_plane(st)))
         v_roll = fl.omega_roll * g.radius
         rho_gap = fl.rho_in * U * a_in / (g.gap * g.w_roll * v_roll)
         if rho_gap >= fl.rho_ceiling:
@@ -259,11 +294,26 @@ def periodic_inlet(speed: float, amplitude: float, period: float, width: float):
     return f
 
 
+def feed_plane(st: FEMSettings) -> float:
+    """z of the plane the feed is given on [m]: the CG plane, or the inlet plane where none is set."""
+    return st.geometry.z_in if st.z_cg is None else st.z_cg
+
+
 def _default_speed(st: FEMSettings) -> float:
+    """The uniform feed's speed on the feed plane for the target ribbon density (mass balance)."""
     g = st.geometry
-    a_in = float(g.area(g.z_in))
+    a_in = float(g.area(feed_plane(st)))
     v_roll = st.flow.omega_roll * g.radius
     return st.ribbon_density_target * g.gap * g.w_roll * v_roll / (st.flow.rho_in * a_in)
+
+
+def feed_inlet(st: FEMSettings, inlet):
+    """The inlet callable the FEM uses: ``inlet`` (given on the feed plane) carried to the FEM inlet plane
+    (fem/flow/feed_transport.py); returns (callable, transport record or None)."""
+    if st.z_cg is None or st.geometry.z_in - st.z_cg < 1e-12:
+        return inlet, None
+    from fem.flow.feed_transport import carried_inlet
+    return carried_inlet(inlet, st.geometry, st.z_cg, st.period)
 
 
 def _cg_inlet(path, replicate: int | None = None):
@@ -306,15 +356,18 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     from meshes.nip_mesh import build_nip_mesh
 
     comm = comm or MPI.COMM_WORLD
+    inlet, transport = feed_inlet(st, inlet)
     mesh, ft = build_nip_mesh(st.geometry, st.mesh, comm)
     flow = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(st.alpha), inlet)
     feed = flow.check_feed(np.linspace(0.0, st.period, 8, endpoint=False))
     probe = NipProbe(flow, nx=st.n_x_out, na=st.n_angle_out, ab_offset=st.trace_offset)
     writers = _open_writers(flow, outdir) if outdir is not None else None
     k = [0]
+    feed_zone = FeedZoneMonitor(flow)
 
     def cb(fl):
         k[0] += 1
+        feed_zone.sample()
         if writers and st.fields_every and k[0] % st.fields_every == 0:
             for w in writers:
                 w.write(fl.t)
@@ -340,12 +393,11 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     state = {"periodic": None}
 
     def periodic(rec, t) -> bool:
-        """The march-on criterion: past t_end, the last complete period stored less than periodic_tol of its
-        inflow."""
-        b = period_budget(rec["times"], rec["mass_in"], rec["mass_out"], rec["mass_total"], rec["clipped_mass"],
-                          st.period, rec.get("moved_mass"))
+        """The march-on criterion: past t_end, the last PERIODIC_RUN complete periods each stored less than
+        periodic_tol of their inflow and changed the ribbon map by less than periodic_map_tol."""
+        b = period_checks(rec, st)
         last = b[-1] if b else None
-        return st.t_max is not None and t >= st.t_end * (1 - 1e-9) and _settled(last, st.periodic_tol), last
+        return st.t_max is not None and t >= st.t_end * (1 - 1e-9) and _settled_run(b, st), last
 
     if resumed is not None and periodic(series, resumed)[0]:      # a finished march to the periodic state: done
         t_stop, state["periodic"] = resumed, resumed
@@ -377,6 +429,8 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
             w.write(flow.t)
             w.close()
     metrics = _metrics(st, flow, res, feed)
+    metrics["inlet_plane"] = inlet_plane_record(st, transport)
+    metrics.update(plug_checks(st, flow, res, feed_zone, metrics))
     metrics["resumed_from_t_s"] = resumed
     metrics["checkpoint"] = ck_path.name if ck_path is not None else None
     metrics.update(extra_metrics or {})
@@ -387,6 +441,86 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     res["roll_angle"] = probe.roll_angle
     metrics["_series"] = res
     return metrics
+
+
+class FeedZoneMonitor:
+    """Per step: the mean inlet normal stress −n·σ·n over the inlet [Pa], and the mean and largest relative
+    density of the feed zone (the chamber up to where the rolls begin, or, with the inlet on the rolls, the first
+    20 % of the domain's length)."""
+
+    def __init__(self, flow):
+        import dolfinx
+        import ufl
+        self.flow = flow
+        g = flow.geo
+        self.z_end = g.z_meet if g.z_meet > g.z_in + 1e-12 else g.z_in + 0.2 * (g.z_gap - g.z_in)
+        n_own = flow.Q.dofmap.index_map.size_local
+        z = flow.Q.tabulate_dof_coordinates()[:n_own, 2]
+        self.sel = np.flatnonzero(z <= self.z_end + 1e-12)
+        self.w = flow._m_lump[self.sel]
+        n = ufl.FacetNormal(flow.mesh)
+        self.form = dolfinx.fem.form(-ufl.dot(n, ufl.dot(flow.sigma(flow.u), n)) * flow.ds(flow.tags["inlet"]))
+        self.stress, self.rho_mean, self.rho_max = [], [], []
+
+    def sample(self):
+        from mpi4py import MPI
+        fl = self.flow
+        self.stress.append(fl._assemble(self.form) / fl.A_inlet)
+        r = fl.rho.x.array[self.sel]
+        num = fl.comm.allreduce(float(np.dot(self.w, r)))
+        den = fl.comm.allreduce(float(np.sum(self.w)))
+        self.rho_mean.append(num / den if den > 0 else float("nan"))
+        self.rho_max.append(fl.comm.allreduce(float(np.max(r)) if len(r) else -np.inf, op=MPI.MAX))
+
+
+def plug_checks(st: FEMSettings, flow, res, zone: FeedZoneMonitor, m: dict) -> dict:
+    """The no-plug checks of the last period: feed-zone density against ρ_in, the mean inlet normal stress, the
+    domain's mass against the no-slip and Johanson estimates (fem/nip_estimates.py), and the peak pressure against
+    the die-curve pressure at the ribbon density (fem-material.md)."""
+    from fem.material.die import die_compaction_curve
+    from fem.nip_estimates import domain_mass_estimates
+    n_last = max(1, int(round(st.period / st.flow.dt)))
+    rho_in = st.flow.rho_in
+
+    def last_mean(a):
+        a = np.asarray(a[-n_last:], float)
+        return float(np.mean(a)) if len(a) else None
+
+    zmean, zmax = last_mean(zone.rho_mean), (float(np.max(zone.rho_max[-n_last:])) if zone.rho_max else None)
+    out = {"feed_zone": {"z_from_m": float(st.geometry.z_in), "z_to_m": float(zone.z_end),
+                         "rho_mean_last_period": zmean, "rho_max_last_period": zmax, "rho_in": rho_in,
+                         "mean_within_0_05_of_rho_in": (zmean is not None and zmean - rho_in <= 0.05)},
+           "inlet_normal_stress_Pa": last_mean(zone.stress)}
+    alpha = None
+    try:
+        from fem.johanson import johanson_inputs_from_dpc, nip_angle
+        rho_gap = m["ribbon_density_estimate"]
+        inp = johanson_inputs_from_dpc(rho_in, max(rho_gap, 1.01 * rho_in), st.flow.mu_roll)
+        alpha = nip_angle(inp["K"], inp["delta"], inp["phi_w"], st.geometry.d_roll, st.geometry.gap)
+    except Exception as exc:  # Johanson's theory has no nip angle for every input: report, do not fail the run
+        out["johanson_note"] = f"no Johanson estimate: {exc}"
+    est = domain_mass_estimates(st.geometry, m["ribbon_density_estimate"], rho_in, alpha)
+    est["fem"] = last_mean(res["mass_total"])
+    for k in ("no_slip", "johanson", "cold_start"):
+        if est.get(k):
+            est[f"fem_over_{k}"] = est["fem"] / est[k] if est["fem"] is not None else None
+    out["domain_mass"] = est
+    p_die = float(die_compaction_curve(m["ribbon_density_mean"]).axial_stress)
+    out["die_curve"] = {"rho_gap": m["ribbon_density_mean"], "die_pressure_at_rho_gap_Pa": p_die,
+                        "peak_over_die": m["peak_pressure_Pa"] / p_die if p_die > 0 else None}
+    return out
+
+
+def inlet_plane_record(st: FEMSettings, transport) -> dict:
+    """Where the FEM inlet lies and how the feed reaches it (metrics.json ``inlet_plane``)."""
+    g = st.geometry
+    s = min((g.z_gap - g.z_in) / g.radius, 1.0)
+    rec = {"z_in_m": float(g.z_in), "roll_angle_deg": float(np.degrees(np.arcsin(s))),
+           "on_rolls": bool(g.z_in >= g.z_meet - 1e-12), "carried_from_cg_plane": transport is not None}
+    if transport is not None:
+        rec.update(transport.as_dict())
+        rec["transit_periods"] = transport.transit_s / st.period
+    return rec
 
 
 def _open_writers(flow, outdir):
@@ -481,19 +615,23 @@ def _metrics(st, flow, res, feed) -> dict:
                 "its checkpoint)" if st.t_max is None else "(see the periodic state below)"))
     for k in ("pressure_A", "pressure_B", "density_A", "density_B"):
         m[k] = periodic_stats(t[last], res[k][last], st.period)
-    budget = period_budget(t, res["mass_in"], res["mass_out"], res["mass_total"], res["clipped_mass"], st.period,
-                           res.get("moved_mass"))
+    budget = period_checks(res, st)
     for b in budget:    # the ribbon density and the peak of each period, next to its mass budget
         sel = (t > b["t_start_s"] + 1e-9 * st.period) & (t <= b["t_end_s"] + 1e-9 * st.period)
         b["ribbon_density_mean"] = float(np.mean(res["density_gap"][sel]))
         b["peak_pressure_Pa"] = float(np.mean(res["peak_pressure"][sel]))
     m["period_budget"] = budget
     reached = res.get("periodic_reached_at")
+    ok = reached is not None or _settled_run(budget, st)
     m["periodic_state"] = {
-        "criterion": f"|d/dt of the stored mass| over the last screw period < {st.periodic_tol:g} x the inflow",
+        "criterion": (f"{PERIODIC_RUN} consecutive screw periods each with |stored mass| < {st.periodic_tol:g} x "
+                      f"their inflow and a ribbon-map change < {st.periodic_map_tol:g} from the period before"),
         "requested": st.t_max is not None,
-        "reached": reached is not None or _settled(budget[-1] if budget else None, st.periodic_tol),
-        "t_reached_s": reached, "t_max_s": st.t_max, "periods_marched": float(flow.t / st.period)}
+        "reached": ok,
+        "t_reached_s": reached if reached is not None else (float(flow.t) if ok else None),
+        "periods_to_reach": (reached if reached is not None else float(flow.t)) / st.period if ok else None,
+        "t_max_s": st.t_max, "periods_marched": float(flow.t / st.period),
+        "cpu_time_march_s": float(res.get("cpu_time", float("nan")))}
     if st.t_max is not None and not m["periodic_state"]["reached"]:
         m["solver_messages"].append(
             f"the periodic state was not reached by t_max = {st.t_max:.6g} s ({st.t_max / st.period:g} periods): "
@@ -502,8 +640,47 @@ def _metrics(st, flow, res, feed) -> dict:
 
 
 def _settled(last: dict | None, tol: float) -> bool:
-    """The periodic-state criterion on one period's budget: its stored mass changed by less than tol × its inflow."""
+    """One period's storage test: its stored mass changed by less than tol × its inflow."""
     return last is not None and last["storage_over_inflow"] is not None and abs(last["storage_over_inflow"]) < tol
+
+
+def _settled_run(budget: list[dict], st: FEMSettings) -> bool:
+    """The periodic-state criterion: each of the last PERIODIC_RUN periods passes the storage test and changed the
+    ribbon map by less than ``st.periodic_map_tol`` from the period before (one lucky period does not stop a
+    march)."""
+    run = budget[-PERIODIC_RUN:]
+    return len(run) == PERIODIC_RUN and all(
+        _settled(b, st.periodic_tol) and b.get("ribbon_map_change") is not None
+        and b["ribbon_map_change"] < st.periodic_map_tol for b in run)
+
+
+def map_changes(times, maps, period: float) -> dict[int, float]:
+    """Relative L2 change ‖D_k − D_{k−1}‖ / ‖D_k‖ of a map D (steps × x) over the steps of period k against those
+    of period k − 1, for each complete period k whose predecessor has as many steps (period numbers from 1)."""
+    t = np.asarray(times, float)
+    D = np.asarray(maps, float)
+    if len(t) < 2:
+        return {}
+    out, prev = {}, None
+    for k in range(int(np.floor(t[-1] / period + 1e-9))):
+        a, b = k * period, (k + 1) * period
+        sel = (t > a + 1e-9 * period) & (t <= b + 1e-9 * period)
+        cur = D[sel]
+        if prev is not None and len(prev) == len(cur) and len(cur):
+            norm = float(np.linalg.norm(cur))
+            out[k + 1] = float(np.linalg.norm(cur - prev) / norm) if norm > 0 else float("inf")
+        prev = cur
+    return out
+
+
+def period_checks(rec, st: FEMSettings) -> list[dict]:
+    """The mass budget of every complete period (:func:`period_budget`) with its ribbon-map change."""
+    b = period_budget(rec["times"], rec["mass_in"], rec["mass_out"], rec["mass_total"], rec["clipped_mass"],
+                      st.period, rec.get("moved_mass"))
+    ch = map_changes(rec["times"], rec["density_gap"], st.period) if len(rec.get("density_gap", [])) else {}
+    for p in b:
+        p["ribbon_map_change"] = ch.get(p["period"])
+    return b
 
 
 def period_budget(times, mass_in, mass_out, mass_total, clipped, period: float, moved=None) -> list[dict]:
@@ -550,7 +727,9 @@ class _Progress:
     def end_of_period(self, t, last):
         stored = "first period" if last is None or last["storage_over_inflow"] is None else \
             f"stored {last['storage_over_inflow']:+.1%} of the inflow, clipped {last['clipped_over_inflow']:.1%}" + (
-                f", moved by the ceiling {last['moved_over_inflow']:.1%}" if last.get("moved_over_inflow") else "")
+                f", moved by the ceiling {last['moved_over_inflow']:.1%}" if last.get("moved_over_inflow") else "") + (
+                f", ribbon map changed {last['ribbon_map_change']:.2%}" if last.get("ribbon_map_change") is not None
+                else "")
         self.display.update(t, f"period {t / self.period:.0f}", stored)
 
     def close(self, done=False):
@@ -678,7 +857,7 @@ def _dem_inlet_rate(path, st: FEMSettings, particle_density: float, n: int = 41,
     from pipeline.contracts.inlet_fields import read_inlet_fields
     interp = InletInterpolator(read_inlet_fields(path), outside="clamp")
     g = st.geometry
-    h = float(g.half_height(g.z_in))
+    h = float(g.half_height(feed_plane(st)))
     xs = (np.arange(n) + 0.5) / n * g.w_roll - 0.5 * g.w_roll
     ys = (np.arange(n) + 0.5) / n * 2 * h - h
     X, Y = np.meshgrid(xs, ys, indexing="xy")

@@ -397,6 +397,12 @@ class FemSettings(_Model):
         "axial", doc="Inlet velocity components prescribed from the inlet field: `axial` — u_z only, u_x and u_y "
                      "free (the thesis assigns the axial CG velocity to the inlet nodes, fig. 3.12); `all` — the "
                      "three components (the screw's swirl then drives powder against one chamber wall).")
+    inlet_angle: float | None = F(35.0, unit="deg", doc="Roll angle θ_in of the FEM inlet plane, z_in = z4 − R sin "
+                                                       "θ_in: the FEM starts on the rolls, upstream of the nip, and the "
+                                                       "CG field of z1 is carried to it by plug transport "
+                                                       "(docs/fem-flow.md, 'Inlet plane'); null: the inlet is the CG "
+                                                       "plane z1 (the thesis' domain, whose long feed zone compacts to "
+                                                       "a plug under a kinematic inlet).", gt=0, le=90)
     material: Literal["mcc_ph102"] = F("mcc_ph102", doc="DPC parameter table (fem/data, MCC Avicel PH-102).")
     inlet_density: float = F(0.30, unit="-", doc="Relative density at the inlet (tapped MCC 0.47/1.56 g/cm^3).",
                              gt=0, lt=1)
@@ -432,13 +438,19 @@ class FemSettings(_Model):
     steps_per_period: int = F(24, doc="FEM time steps per screw period.", ge=1, le=10000)
     n_periods: float = F(4.0, unit="T_S", doc="Simulated screw periods (transient + periodic state); with "
                                               "`max_periods`, the least.", gt=0, le=1000)
-    max_periods: float | None = F(None, unit="T_S", doc="March on past `n_periods` until the periodic state (the "
-                                                        "stored mass changes by less than `periodic_tolerance` of "
-                                                        "the inflow over a period), at most this many periods; "
+    max_periods: float | None = F(None, unit="T_S", doc="March on past `n_periods` until the periodic state (two "
+                                                        "consecutive periods meet `periodic_tolerance` and "
+                                                        "`periodic_map_tolerance`), at most this many periods; "
                                                         "none: stop at `n_periods`. The run checkpoints every period "
                                                         "and a rerun with a larger value resumes.", gt=0, le=10000)
-    periodic_tolerance: float = F(0.01, unit="-", doc="Periodic-state criterion of `max_periods` (and of the "
-                                                      "storage message in metrics.json).", gt=0, le=1)
+    periodic_tolerance: float = F(0.01, unit="-", doc="Periodic-state criterion of `max_periods`: the stored mass "
+                                                      "changes by less than this fraction of the inflow in each of "
+                                                      "two consecutive periods (also the storage message in "
+                                                      "metrics.json).", gt=0, le=1)
+    periodic_map_tolerance: float = F(0.01, unit="-", doc="Periodic-state criterion of `max_periods`, with "
+                                                          "`periodic_tolerance`: the ribbon-density map over (x, "
+                                                          "phase) changes by less than this (relative L2) from each "
+                                                          "period to the next, twice in a row.", gt=0, le=1)
     trace_offset: float = F(0.005, unit="m", doc="Distance of the monitoring points A and B from the seals.", gt=0,
                             le=0.5)
     noise_band: bool = F(False, doc="Run the FEM again on each of the CG's `cg.noise_groups` jackknife inlet "

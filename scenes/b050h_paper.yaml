@@ -7,7 +7,9 @@ fidelity: paper
 description: >
   Thesis values. Departures, each forced by the thesis itself: casing radius 1.95 cm (text 3.2.3/3.3.1) instead of
   Table 3.1's 3.8 cm diameter, so particles of r_max = 0.099 cm pass the 0.2 cm blade-casing gap; time step
-  1e-6 s instead of 5e-6 s, which is above the Rayleigh time (1.75e-6 s) of the smallest particle.
+  1e-6 s instead of 5e-6 s, which is above the Rayleigh time (1.75e-6 s) of the smallest particle; the FEM inlet
+  on the rolls at 35 deg (fem.inlet_angle) instead of z1, the CG field carried to it by plug transport: a kinematic
+  inlet at z1 compacts the feed zone into a plug.
 seed: 20180101
 device:
   kind: b050h
@@ -78,6 +80,7 @@ fem:
   seal_friction: 0.4
   alpha: 0.01
   steps_per_period: 124     # one FEM step per CG phase snapshot, as the thesis' 124 time matrices
-  n_periods: 4.0
-  max_periods: 48.0        # then on to the periodic state (the quick nip needs 37 T_S, docs/accuracy-cost.md)
+  n_periods: 3.0
+  max_periods: 12.0        # then on to the periodic state: two consecutive settled periods
+  inlet_angle: 35.0        # the FEM starts on the rolls upstream of the nip; the z1 CG field is carried to it
   trace_offset: 0.005

@@ -29,7 +29,9 @@ description: >
   this DEM feed (the CG volume flow at the inlet density 0.30) below full density (a ribbon density of ~1.8 by the
   FEM's ribbon_density_estimate); the FEM gap is therefore 6 mm, where the same feed leaves at ~0.61
   (fem.ribbon_density_target 0.60, a usual MCC ribbon density), so the FEM figures 3.13-3.15 are for a three times
-  wider gap than the thesis'.
+  wider gap than the thesis';
+  (10) the FEM inlet lies on the rolls at 35 deg (fem.inlet_angle), not at the CG plane z1: the CG field is
+  carried to it by plug transport, because a kinematic inlet at z1 compacts the feed zone into a plug.
 seed: 12345
 device:
   kind: b050h
@@ -63,6 +65,8 @@ cg:
   n_periods: 2          # the whole gathering window; the harmonic fit (K = 1) keeps its noise near 18 %
 fem:
   mesh: {size: 0.004, refinement: 0.5}
+  inlet_angle: 35.0     # FEM inlet on the rolls, upstream of the nip; the z1 CG field is carried to it (fem-flow.md)
   steps_per_period: 24
   n_periods: 3.0
+  max_periods: 8.0      # then on to the periodic state: two consecutive settled periods (reached after ~5)
   noise_band: true      # 4 more FEM runs on the CG's jackknife inlets: the DEM-noise band of fig. 3.15 (~1 min)

@@ -53,3 +53,4 @@ fem:
   mesh: {size: 0.004, refinement: 0.5}
   steps_per_period: 24
   n_periods: 3.0
+  max_periods: 8.0      # then on to the periodic state: two consecutive settled periods

@@ -24,14 +24,15 @@ def march(flow, probe, t_end: float, record_from: float = 0.0, callback=None, se
 
     Returns a dict of arrays over the recorded times plus ``times``, ``mass_in``, ``mass_out``, ``mass_total``,
     ``newton_its``, ``cuts``, ``clipped_mass`` (∫(ρ − clip ρ) dx removed per step), ``moved_mass`` (mass above
-    the ceiling moved to neighbouring nodes per step, ceiling.py), ``messages`` and ``wall_time`` [s]."""
+    the ceiling moved to neighbouring nodes per step, ceiling.py), ``messages``, ``wall_time`` and ``cpu_time``
+    (this process) [s]."""
     rec = {k: [] for k in RECORDED}
     rec["messages"] = []
     if series:
         for k in rec:
             rec[k] = list(series.get(k, []))
     msgs = rec["messages"]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if not flow.started:
         flow.initialise(flow.t)
     eps = 1e-9 * max(1.0, abs(t_end))
@@ -69,4 +70,5 @@ def march(flow, probe, t_end: float, record_from: float = 0.0, callback=None, se
     out = {k: np.asarray(v, float) for k, v in rec.items() if k != "messages"}
     out["messages"] = list(msgs)
     out["wall_time"] = time.perf_counter() - t0
+    out["cpu_time"] = time.process_time() - c0
     return out

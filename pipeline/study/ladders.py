@@ -107,7 +107,7 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         Ladder("fem", "simulated periods",
                [Rung(f"periodic (≤ {16 * n_fem:g} T_S)", {"fem.n_periods": 8 * n_fem,
                                                            "fem.max_periods": 16 * n_fem})][quick:] +
-               [Rung(f"{n:g} T_S", {"fem.n_periods": n}) for n in
+               [Rung(f"{n:g} T_S", {"fem.n_periods": n, "fem.max_periods": None}) for n in
                 ((8 * n_fem, 4 * n_fem, 2 * n_fem, n_fem) if not quick else (2 * n_fem, n_fem))],
                FEM_OUTPUTS,
                "Is the nip in its periodic state at the end of the run? (outputs are taken over the last third; "
@@ -119,8 +119,9 @@ def ladders(scene, quick: bool = False) -> list[Ladder]:
         # the whole pipeline: the ribbon density map at the gap (x across the roll width × phase of the last screw
         # period) against wall time; times of these rows are the whole pipeline's (reused upstream runs included)
         Ladder("pipeline", PRESET_KNOB,
-               [Rung("reference", {"fem.mesh.size": h_fem / 2, "fem.n_periods": 4 * n_fem})][quick:] + [
-                Rung("standard", {"fem.n_periods": 4 * n_fem}, "standard"),
+               [Rung("reference", {"fem.mesh.size": h_fem / 2, "fem.n_periods": 4 * n_fem,
+                                   "fem.max_periods": None})][quick:] + [
+                Rung("standard", {"fem.n_periods": 4 * n_fem, "fem.max_periods": None}, "standard"),
                 Rung("quick", {}, "quick")],
                PIPELINE_OUTPUTS,
                "FEM fidelity of the presets on this scene's DEM run (the DEM part of a preset is the knob below): "

@@ -96,9 +96,13 @@ def test_march_to_the_periodic_state_stops_there_and_balances_mass(tmp_path):
     # conservation: in the periodic state what comes in goes out (no clipping on this nip)
     assert last["clipped_over_inflow"] == 0.0
     assert abs(last["outflow_over_inflow"] - 1.0) < 0.02
-    # the period before did not meet the criterion, or the march would have stopped there
-    prev = m["period_budget"][-2]
-    assert prev["period"] == 1 or abs(prev["storage_over_inflow"]) >= 0.01
+    # two consecutive periods met the criterion (storage and ribbon map), and the march stopped at the first such pair
+    def ok(b):
+        return (b["storage_over_inflow"] is not None and abs(b["storage_over_inflow"]) < 0.01
+                and b["ribbon_map_change"] is not None and b["ribbon_map_change"] < st.periodic_map_tol)
+    budget = m["period_budget"]
+    assert ok(budget[-1]) and ok(budget[-2])
+    assert len(budget) == 3 or not ok(budget[-3])
     # rerun: the checkpoint is at the periodic state already, nothing more is marched
     again = _run(replace(st, t_end=T, t_max=8 * T, periodic_tol=0.01), tmp_path)
     assert again["resumed_from_t_s"] == pytest.approx(ps["t_reached_s"], rel=1e-12)
