@@ -65,14 +65,13 @@ def caveats(scene, metrics: dict) -> list[str]:
     qi = fem.get("mass_in_last_period")
     stored, clipped = fem.get("mass_storage_rate_last_period"), fem.get("mass_clipped_rate_last_period")
     tol = 0.01     # fem.periodic_tolerance's default, the stage's periodic-state criterion
+    ps = fem.get("periodic_state") or {}
     if all(isinstance(v, (int, float)) for v in (qi, stored, clipped)) and qi:
-        if abs(stored) > tol * qi:
-            ps = fem.get("periodic_state") or {}
+        if ps.get("reached") is False or ("reached" not in ps and abs(stored) > tol * qi):
             how = ("(fem.max_periods was reached first)" if ps.get("requested")
                    else "(set fem.max_periods to march on to it; the run resumes from its checkpoint)")
-            out.append(f"The FEM nip is still filling: it stored {100 * stored / qi:.0f} % of its inflow in the last "
-                       f"screw period, so it has not reached its periodic state {how}; pressures and densities are "
-                       "transient values (docs/accuracy-cost.md: the quick scene's nip needs 37 screw periods).")
+            out.append(f"The FEM nip has not reached its periodic state {how}: it stored {100 * stored / qi:.1f} % "
+                       f"of its inflow in the last screw period; pressures and densities are transient values.")
         if clipped > 0.01 * qi:                       # the stage's clip message threshold (fem/stage.py)
             out.append(f"The FEM density clip removed {100 * clipped / qi:.0f} % of the inflow in the last period: "
                        "the powder jams at the density ceiling and the outflow is not the inflow.")
@@ -86,6 +85,66 @@ def caveats(scene, metrics: dict) -> list[str]:
         out.append(f"FEM mass in and out differ by {100 * mb:.0f} % over the last period: the nip has not reached "
                    "its periodic state; pressures and densities are transient values.")
     return out
+
+
+def _pct(v) -> str:
+    return f"{100 * v:.2g} %" if isinstance(v, (int, float)) else "n/a"
+
+
+def nip_state_lines(metrics: dict) -> list[str]:
+    """The report's section on the FEM's domain and periodic state (metrics.json ``inlet_plane``,
+    ``periodic_state``, ``feed_zone``, ``domain_mass``, ``die_curve``); every number read from the metrics."""
+    fem = metrics.get("fem", {})
+    ps, ip = fem.get("periodic_state") or {}, fem.get("inlet_plane") or {}
+    if not ps:
+        return []
+    out = ["## The nip's periodic state", ""]
+    if ip.get("carried_from_cg_plane"):
+        out.append(f"Departure from the thesis: the FEM inlet lies on the rolls at the roll angle "
+                   f"{ip['roll_angle_deg']:.1f}° (z = {100 * ip['z_in_m']:.2f} cm), not at the CG plane z1 = "
+                   f"{100 * ip['z_cg_m']:.2f} cm; the CG field is carried to it by plug transport (section ratio "
+                   f"{ip['area_ratio']:.3g}, transit {ip['transit_s']:.3g} s = {ip['transit_periods']:.2f} T_S; "
+                   f"docs/fem-flow.md, 'Inlet plane'). With the thesis' inlet at z1 the kinematic inlet compacts the "
+                   f"long feed zone into a plug.")
+    elif ip:
+        out.append(f"The FEM inlet is the CG plane (z = {100 * ip['z_in_m']:.2f} cm, roll angle "
+                   f"{ip['roll_angle_deg']:.1f}°), as in the thesis.")
+    if ps.get("reached"):
+        cpu = ps.get("cpu_time_march_s")
+        out.append(f"Periodic state reached after {ps['periods_to_reach']:.0f} screw periods "
+                   f"(t = {ps['t_reached_s']:.3g} s" + (f", {cpu:.0f} s of CPU" if isinstance(cpu, (int, float))
+                                                        else "") + f"); criterion: {ps['criterion']}.")
+    else:
+        out.append(f"Periodic state NOT reached in {ps.get('periods_marched', 0):.1f} screw periods; criterion: "
+                   f"{ps.get('criterion', '?')}.")
+    qi = fem.get("mass_in_last_period")
+    if isinstance(qi, (int, float)) and qi:
+        out.append(f"Last period, of the inflow: stored {_pct(fem['mass_storage_rate_last_period'] / qi)}, "
+                   f"clipped {_pct(fem['mass_clipped_rate_last_period'] / qi)}, moved by the density ceiling "
+                   f"{_pct(fem.get('mass_moved_rate_last_period', 0.0) / qi)}; outflow/inflow − 1 = "
+                   f"{_pct(fem['mass_out_last_period'] / qi - 1)}.")
+    fz, s_in = fem.get("feed_zone"), fem.get("inlet_normal_stress_Pa")
+    if fz and fz.get("rho_mean_last_period") is not None:
+        ok = fz["rho_mean_last_period"] - fz["rho_in"] <= 0.05
+        out.append(f"Feed zone (z = {100 * fz['z_from_m']:.2f}–{100 * fz['z_to_m']:.2f} cm): mean relative density "
+                   f"{fz['rho_mean_last_period']:.3f}, largest {fz['rho_max_last_period']:.3f}, against ρ_in = "
+                   f"{fz['rho_in']:.2f}: {'no plug' if ok else 'compacted (a plug)'}" + (
+                       f"; mean inlet normal stress {s_in / 1e6:.3g} MPa" if isinstance(s_in, (int, float)) else "")
+                   + ".")
+    dm = fem.get("domain_mass") or {}
+    if dm.get("fem"):
+        j = (f", Johanson's estimate (nip angle {dm['johanson_nip_angle_deg']:.1f}°, slip region at "
+             f"ρ_α = {dm['johanson_rho_alpha']:.2f}) {1e6 * dm['johanson']:.3g} cm³ (ratio "
+             f"{dm['fem_over_johanson']:.2f})") if dm.get("johanson") else ""
+        out.append(f"Powder in the domain: {1e6 * dm['fem']:.3g} cm³ of solid; the no-slip estimate "
+                   f"{1e6 * dm['no_slip']:.3g} cm³ (ratio {dm['fem_over_no_slip']:.2f}){j}; the cold start "
+                   f"{1e6 * dm['cold_start']:.3g} cm³.")
+    dc = fem.get("die_curve") or {}
+    if dc.get("peak_over_die"):
+        out.append(f"Peak roll pressure {fem['peak_pressure_Pa'] / 1e6:.3g} MPa against the die-curve pressure "
+                   f"{dc['die_pressure_at_rho_gap_Pa'] / 1e6:.3g} MPa at the ribbon density {dc['rho_gap']:.3f}: "
+                   f"ratio {dc['peak_over_die']:.2f} (shear in the nip lowers the pressure a density needs).")
+    return [out[0], ""] + [" ".join(out[2:]), ""]
 
 
 def _verdict(rec: dict) -> str:
@@ -187,7 +246,7 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
             lines.append(f"| wall time, {stage} | {_fmt(wt)} | s |")
         if "wall_time_s" in m and "wall_time_march_s" in m:    # the part of it spent marching (after mesh, forms)
             lines.append(f"| wall time, {stage} time march | {_fmt(m['wall_time_march_s'])} | s |")
-    lines += [""] + screw_signal_lines(metrics)
+    lines += [""] + nip_state_lines(metrics) + screw_signal_lines(metrics)
     missing_stages = [s for s in ("dem", "cg", "fem") if s not in metrics]
     if missing_stages:
         lines += ["", f"Stages without results: {', '.join(missing_stages)}."]

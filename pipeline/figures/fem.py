@@ -116,7 +116,7 @@ def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band
     return _save(fig, out)
 
 
-def plot_period_budget(out, *, budget, tolerance=0.01, caption=""):
+def plot_period_budget(out, *, budget, tolerance=0.01, caption="", periodic=None):
     """The FEM's march to its periodic state, one point per screw period k (metrics.json ``period_budget``):
     (a) the mass budget over the inflow of the period — storage d/dt ∫ρ dx, clip (the density clip's sink) and
     outflow − 1, with the ± tolerance of the periodic criterion, and the mass the conserving density ceiling moved
@@ -130,6 +130,15 @@ def plot_period_budget(out, *, budget, tolerance=0.01, caption=""):
     a1.plot(k, 100 * val("storage_over_inflow"), "o-", label="storage / inflow")
     a1.plot(k, 100 * val("clipped_over_inflow"), "s-", label="clipped / inflow")
     a1.plot(k, 100 * (val("outflow_over_inflow") - 1), "^-", label="outflow / inflow − 1")
+    if any(b.get("ribbon_map_change") is not None for b in budget):
+        a1.plot(k, 100 * val("ribbon_map_change"), "d-", color="C4", label="ribbon-map change\nfrom the period before")
+    if periodic and periodic.get("reached") and periodic.get("periods_to_reach"):
+        kp = float(periodic["periods_to_reach"])
+        cpu = periodic.get("cpu_time_march_s")
+        a1.axvline(kp, color="C2", lw=1.2, ls="--")
+        a1.text(kp, a1.get_ylim()[1], f" periodic after {kp:.0f} periods" + (
+            f"\n ({cpu:.0f} s CPU)" if isinstance(cpu, (int, float)) and np.isfinite(cpu) else ""),
+            va="top", ha="left", fontsize=8, color="C2")
     if any(b.get("moved_over_inflow") for b in budget):    # kept by the conserving ceiling: not a budget term
         a1.plot(k, 100 * val("moved_over_inflow"), "x:", color="0.4",
                 label="moved by the density ceiling / inflow\n(kept, placed by the limiter)")
@@ -214,4 +223,4 @@ def fem_periods(scene, root, out):
     if not isinstance(budget, list) or not budget or not all(isinstance(b, dict) and "period" in b for b in budget):
         raise LookupError(f"{p}: period_budget is empty or malformed")
     return plot_period_budget(out, budget=budget, tolerance=float(scene.fem.periodic_tolerance),
-                              caption=_caption(scene))
+                              caption=_caption(scene), periodic=m.get("periodic_state"))
