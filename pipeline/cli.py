@@ -37,7 +37,7 @@ STAGES = {
 VERIFY = {
     "dem": ("dem.verify", "dem.walls.verify", "dem.verify_cohesion"),
     "cg": ("coarse_grain.verify",),
-    "fem": ("fem.verify_material", "fem.verify"),
+    "fem": ("fem.verify_material", "fem.verify", "fem.verify_periodic"),
 }
 
 
