@@ -17,22 +17,31 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import json
 import os
 import sys
-import time
 import traceback
 from pathlib import Path
 
+import h5py  # noqa: F401  -- before any dolfinx import: the dolfinx wheel's HDF5 otherwise breaks h5py
+import numpy as np
+
+from . import interrupt
+from .effects import effects_markdown
+from .provenance import package_version
+from .report import write_report
+from .scene import SceneError, load_scene, resolved_yaml, scene_markdown
+from .stages import STAGES, UsageError, stage_available
+from .stages import log as _log
+from .stages import module_exists as _module_exists
+from .stages import run_stage as _run_stage
+from .study import STAGES as STUDY_STAGES
+from .study import merge_ladders, run_base_stage, run_study, splice_docs, write_markdown
+from .summary import run_summary
+from .verification import catalogue_markdown, catalogue_of
+
 __all__ = ["main", "STAGES", "stage_available", "results_dir"]
 
-#: stage name -> (module with ``run``, what it computes)
-STAGES = {
-    "dem": ("dem.stage", "Numba DEM of the screw feeder: particles.h5, throughput.h5"),
-    "cg": ("coarse_grain.stage", "coarse graining at the inlet plane: inlet_fields.h5, profiles.h5"),
-    "fem": ("fem.stage", "FEniCSx DPC nip model: nip.h5, fields"),
-}
 #: verification modules per stage (each has run_cases(quick) -> list of case dicts)
 VERIFY = {
     "dem": ("dem.verify", "dem.walls.verify", "dem.verify_cohesion"),
@@ -41,46 +50,18 @@ VERIFY = {
 }
 
 
-class UsageError(Exception):
-    """Bad arguments or a stage that does not exist yet: exit code 2."""
-
-
-def _module_exists(name: str) -> bool:
-    try:
-        return importlib.util.find_spec(name) is not None
-    except ModuleNotFoundError:
-        return False
-
-
-def stage_available(stage: str) -> bool:
-    return _module_exists(STAGES[stage][0])
-
-
 def results_dir(scene, root: str | os.PathLike = "results") -> Path:
     return Path(root) / scene.name
 
 
-def _log(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
 def _load(path):
-    from .scene import load_scene
-
     return load_scene(path)
-
-
-def _write_json(path: Path, obj) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(obj, indent=2, default=float) + "\n")
-    os.replace(tmp, path)
 
 
 # ------------------------------------------------------------------------------------------------ commands
 def _cg_preflight(scene) -> None:
     """The CG stage's settings check (``coarse_grain.stage.settings_from_scene(...).validate()``)."""
-    from coarse_grain.stage import settings_from_scene
+    from coarse_grain.stage import settings_from_scene  # coarse_grain compiles numba kernels on import
 
     try:
         settings_from_scene(scene)
@@ -90,7 +71,7 @@ def _cg_preflight(scene) -> None:
 
 def _conveyor_preflight(scene) -> None:
     """The chapter-2 conveyor runner's checks of its settings and geometry (dem.scenes.conveyor)."""
-    from dem.scenes import conveyor
+    from dem.scenes import conveyor  # dem loads numba: only for a conveyor scene
 
     conveyor.ConveyorSettings.from_scene(scene)
     conveyor.conveyor_geometry(scene)
@@ -140,8 +121,6 @@ def _refuse(source, scene, engine: str | None = None) -> None:
 
 
 def cmd_check(args) -> int:
-    from .scene import resolved_yaml
-
     scene = _load(args.scene)
     problems = preflight_problems(scene)
     if problems:
@@ -150,86 +129,6 @@ def cmd_check(args) -> int:
     sys.stdout.write(resolved_yaml(scene))
     _log(f"{args.scene}: valid scene {scene.name!r} (fidelity {scene.fidelity})")
     return 0
-
-
-def _stat_id(path: Path):
-    """(inode, mtime_ns, size) of ``path``, or None if absent: a file replaced or rewritten gets another."""
-    try:
-        st = path.stat()
-    except OSError:
-        return None
-    return st.st_ino, st.st_mtime_ns, st.st_size
-
-
-#: the contracts each stage writes (removed when a run of it fails or is interrupted: never a stale one downstream)
-OUTPUTS = {"dem": ("particles.h5", "throughput.h5"), "cg": ("inlet_fields.h5", "profiles.h5"), "fem": ("nip.h5",)}
-
-
-def _stage_stopped(stage: str, out: Path, exc: BaseException, metrics_before):
-    """A stage that failed or was interrupted leaves none of its contracts under their final names and a
-    metrics.json saying why (unless it wrote its own in this run). Returns the exception to raise: an interruption
-    that its stage did not place gets where and how to go on (the stage's checkpoint.npz, if it keeps one)."""
-    from .interrupt import Interrupted, pending
-
-    interrupted = isinstance(exc, KeyboardInterrupt) or pending() is not None
-    if not interrupted and isinstance(exc, (ValueError, UsageError, SystemExit)):
-        return exc   # input refused (exit 2): the stage did no work, its earlier outputs stand
-    for name in OUTPUTS.get(stage, ()):
-        (out / name).unlink(missing_ok=True)
-    status = "interrupted" if interrupted else "failed"
-    if interrupted and not (isinstance(exc, Interrupted) and exc.where):   # raised (or wrapped) in the stage's code
-        ck = out / "checkpoint.npz"
-        signum = exc.signum if isinstance(exc, Interrupted) else (pending() or 2)   # 2: SIGINT, Python's default
-        exc = Interrupted(signum, f"during the {stage} stage",
-                          f"a rerun resumes from its checkpoint ({ck})" if ck.exists() else "a rerun starts it again")
-    if _stat_id(out / "metrics.json") in (None, metrics_before):
-        _write_json(out / "metrics.json", {"status": status, "error": str(exc) or type(exc).__name__,
-                                           "stage": stage})
-    return exc
-
-
-def _run_stage(stage: str, scene, root: Path, **kw) -> dict:
-    from .interrupt import check
-
-    check(f"before the {stage} stage")   # `rollcomp run`: no stage starts after a signal
-    if not stage_available(stage):
-        raise UsageError(f"stage {stage!r} is not built yet ({STAGES[stage][1]}); see the open issues")
-    mod = importlib.import_module(STAGES[stage][0])
-    out = root / stage
-    out.mkdir(parents=True, exist_ok=True)
-    before = _stat_id(out / "metrics.json")
-    t0 = time.perf_counter()
-    try:
-        if stage == "dem":
-            metrics = mod.run(scene, out, **kw)
-        elif stage == "cg":
-            metrics = mod.run(scene, out, dem_dir=root / "dem", **kw)
-        else:
-            inlet = root / "cg" / "inlet_fields.h5"
-            metrics = mod.run(scene, out, inlet=inlet if scene.effects.fem.inlet == "cg" else None, **kw)
-    except BaseException as exc:
-        stopped = _stage_stopped(stage, out, exc, before)
-        if stopped is exc:
-            raise
-        raise stopped from None
-    metrics = dict(metrics or {})
-    metrics.setdefault("wall_time_s", time.perf_counter() - t0)
-    # every run leaves this run's metrics (the workflow and the report read them): what the stage wrote to
-    # metrics.json in this run, if it did, with the returned metrics over it; a file of an earlier run is replaced
-    written = {}
-    if _stat_id(out / "metrics.json") not in (None, before):
-        try:
-            written = json.loads((out / "metrics.json").read_text())
-        except (OSError, ValueError):
-            written = {}
-    _write_json(out / "metrics.json", {**(written if isinstance(written, dict) else {}),
-                                       **{k: v for k, v in metrics.items() if not k.startswith("_")}})
-    if stage == "dem" and (out / "particles.h5").exists():   # the particles for ParaView: dem/paraview/particles.pvd
-        from .paraview import particles_to_paraview
-
-        particles_to_paraview(out / "particles.h5", out / "paraview")
-    _log(f"{stage}: done in {metrics['wall_time_s']:.1f} s -> {out}")
-    return metrics
 
 
 def cmd_stage(args) -> int:
@@ -250,7 +149,7 @@ def cmd_figures(args) -> int:
     scene = _load(args.scene)
     if not _module_exists("pipeline.figures"):
         raise UsageError("figures are not built yet")
-    from . import figures
+    from . import figures  # after its module_exists check above ("not built yet")
 
     only = args.only.split(",") if args.only else None
     if only:
@@ -269,8 +168,6 @@ def cmd_figures(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import write_report
-
     scene = _load(args.scene)
     path = write_report(scene, results_dir(scene, args.results))
     print(path)
@@ -291,15 +188,12 @@ def cmd_run(args) -> int:
             continue
         _run_stage(stage, scene, root)
     if _module_exists("pipeline.figures"):
-        from . import figures
+        from . import figures  # after its module_exists check above ("not built yet")
 
         made, _ = figures.make_all(scene, root)
         n_figures = len(made)
     else:
         missing.append("figures")
-    from .report import write_report
-    from .summary import run_summary
-
     report = write_report(scene, root)
     print(run_summary(scene.name, root, report, n_figures, missing))   # the key numbers and where the report is
     return 0
@@ -307,8 +201,6 @@ def cmd_run(args) -> int:
 
 def collect_cases(stage: str, quick: bool) -> tuple[list[dict], list[str]]:
     """Run the verification cases of ``stage``; returns (cases, verify modules that were not found)."""
-    from .verification import catalogue_of
-
     cases, absent = [], []
     for modname in VERIFY[stage]:
         if not _module_exists(modname):
@@ -330,8 +222,6 @@ def collect_cases(stage: str, quick: bool) -> tuple[list[dict], list[str]]:
 
 def cmd_verify_list(args) -> int:
     """The catalogued cases as Markdown (docs/verification.md links the stage pages that embed it); runs no case."""
-    from .verification import catalogue_markdown
-
     stages = list(VERIFY) if args.stage == "all" else [args.stage]
     missing = [m for st in stages for m in VERIFY[st] if not _module_exists(m)]
     for m in missing:
@@ -370,22 +260,14 @@ def cmd_verify(args) -> int:
 
 
 def _json_default(o):
-    try:
-        import numpy as np
-
-        if isinstance(o, np.generic):
-            return o.item()
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-    except ImportError:
-        pass
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
     return str(o)
 
 
 def cmd_study(args) -> int:
-    from .study import STAGES as STUDY_STAGES
-    from .study import merge_ladders, run_base_stage, run_study, splice_docs, write_markdown
-
     scene = _load(args.scene)
     if args.merge_into and not args.from_csv:
         raise UsageError("--merge-into needs --from-csv (the study CSV whose ladders are merged in)")
@@ -436,7 +318,7 @@ def cmd_study(args) -> int:
 
 def cmd_gallery(args) -> int:
     """Small copies of a scene's figures for the README (docs/gallery/), regenerated by `make gallery`."""
-    from PIL import Image
+    from PIL import Image  # Pillow (matplotlib's dependency): only the gallery needs it
 
     scene = _load(args.scene)
     src = results_dir(scene, args.results) / "figures"
@@ -460,23 +342,17 @@ def cmd_gallery(args) -> int:
 
 
 def cmd_effects(args) -> int:
-    from .effects import effects_markdown
-
     sys.stdout.write(effects_markdown())
     return 0
 
 
 def cmd_schema(args) -> int:
-    from .scene import scene_markdown
-
     sys.stdout.write(scene_markdown())
     return 0
 
 
 # ------------------------------------------------------------------------------------------------ parser
 def _version() -> str:
-    from .provenance import package_version
-
     return package_version()
 
 
@@ -557,9 +433,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _interrupted(args, signum: int, where: str = "", resume: str = "") -> int:
     """One line for a command stopped by a signal (where, how to go on); the exit code 128 + signal."""
-    from .interrupt import Interrupted
-
-    exc = Interrupted(signum, where, resume)
+    exc = interrupt.Interrupted(signum, where, resume)
     line = f"rollcomp {args.command}: {exc}"
     scene = getattr(args, "scene", None)
     if scene and args.command in (*STAGES, "run"):
@@ -576,10 +450,6 @@ def _is_stage_failure(exc) -> bool:
 
 
 def main(argv=None) -> int:
-    import h5py  # noqa: F401  -- before any dolfinx import: the dolfinx wheel's HDF5 otherwise breaks h5py
-
-    from . import interrupt
-
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -594,9 +464,6 @@ def main(argv=None) -> int:
 
 
 def _dispatch(args) -> int:
-    from . import interrupt
-    from .scene import SceneError
-
     try:
         return int(args.func(args) or 0)
     except interrupt.Interrupted as exc:

@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 
 from ..scene import SceneError, parse_scene
+from ..stages import run_stage
 from .errors import _rung_rows, extract_outputs
 from .ladders import STAGES, Ladder, Rung, apply_overrides, ladders
 from .noise import mark_noise, noise_floor
@@ -150,17 +151,15 @@ def run_study(scene, root: Path, stages=STAGES, quick: bool = False,
               resume: bool = True, noise: bool = True) -> Path:
     """Run every ladder of ``stages``; write ``accuracy_cost.csv`` and the plots; return the CSV path.
 
-    ``runner(stage, scene, rung_root)`` runs one stage (default: the CLI's stage runner). CG and FEM ladders reuse
-    the upstream outputs of the base run (``root``), which must exist or are produced first. ``only``: run only the
-    ladders whose knob contains one of these strings (finished rungs of the others are still read back into the
-    CSV). ``resume``: a
-    rung whose folder holds a finished ``rung.json`` with the same overrides is read back, not rerun. ``noise``:
+    ``runner(stage, scene, rung_root)`` runs one stage (default: :func:`pipeline.stages.run_stage`). CG and FEM
+    ladders reuse the upstream outputs of the base run (``root``), which must exist or are produced first. ``only``:
+    run only the ladders whose knob contains one of these strings (finished rungs of the others are still read back
+    into the CSV). ``resume``: a rung whose folder holds a finished ``rung.json`` with the same overrides is read
+    back, not rerun. ``noise``:
     add the period-split noise floor of the base run (:func:`noise_floor`) when the DEM stage is studied. The CSV
     is rewritten after every rung.
     """
-    from .. import cli
-
-    runner = runner or (lambda st, sc, rr: cli._run_stage(st, sc, rr))
+    runner = runner or run_stage
     base_data = scene.model_dump(mode="json")
     period = _screw_period(scene)
     study = root / "study"
