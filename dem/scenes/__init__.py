@@ -5,6 +5,7 @@
 * :mod:`dem.scenes.prefill` - geometric pre-fill and hopper top-up (non-overlapping placement);
 * :mod:`dem.scenes.monitors` - plane-crossing volume throughput, steady-state detector, overlap watch;
 * :mod:`dem.scenes.phases` - the loading / transient / steady / gathering driver.
+* :mod:`dem.scenes.b050h_stl` - the press's parts as STL files (``python -m dem.scenes.b050h_stl``).
 """
 
 __all__ = ["b050h", "walls", "prefill", "monitors", "phases", "window_cylinder"]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dem.scenes.b050h import b050h_geometry
-from meshes.b050h_stl import export_stl
+from dem.scenes.b050h_stl import export_stl
 from pipeline.contracts.particles import ParticlesWriter
 from pipeline.contracts.throughput import write_throughput
 from pipeline.figures.dem import fig3_3, fig3_6, geometry_sections

@@ -1,7 +1,7 @@
 """Export the B050H press of a scene to STL files (one per wall part, m, at t = 0), for ParaView, triangle-mesh runs
 and other DEM codes (LIGGGHTS ``fix mesh/surface``).
 
-``python -m meshes.b050h_stl SCENE [OUTDIR] [--resolution M]`` writes ``OUTDIR/<part>.stl`` (default
+``python -m dem.scenes.b050h_stl SCENE [OUTDIR] [--resolution M]`` writes ``OUTDIR/<part>.stl`` (default
 ``meshes/b050h/``; binary STL, 50 bytes per triangle) and ``OUTDIR/parts.json`` (part name -> role, operational
 angular velocity in rad/s about its axis, axis point and direction), so a deck can attach each file's motion.
 The geometry is :func:`dem.scenes.b050h.b050h_geometry`; the triangles come from ``dem.walls.triangulate`` (and the
@@ -14,20 +14,21 @@ import json
 import sys
 from pathlib import Path
 
+import meshio
 import numpy as np
+
+from pipeline.scene import load_scene
+
+from .b050h import b050h_geometry
+from .walls import part_triangles
 
 __all__ = ["export_stl"]
 
-DEFAULT_DIR = Path(__file__).resolve().parent / "b050h"
+DEFAULT_DIR = Path(__file__).resolve().parents[2] / "meshes" / "b050h"   # the STL files kept in the repository
 
 
 def export_stl(scene, outdir=DEFAULT_DIR, resolution: float | None = None) -> dict:
     """Write one STL per part of the scene's press into ``outdir``; returns {part: path}."""
-    import meshio
-
-    from dem.scenes.b050h import b050h_geometry
-    from dem.scenes.walls import part_triangles
-
     g = b050h_geometry(scene)
     res = float(resolution or 2 * g.r_max)
     outdir = Path(outdir)
@@ -51,9 +52,7 @@ def export_stl(scene, outdir=DEFAULT_DIR, resolution: float | None = None) -> di
 
 
 def main(argv=None) -> int:
-    from pipeline.scene import load_scene
-
-    ap = argparse.ArgumentParser(prog="python -m meshes.b050h_stl", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m dem.scenes.b050h_stl", description=__doc__.split("\n")[0])
     ap.add_argument("scene")
     ap.add_argument("outdir", nargs="?", default=str(DEFAULT_DIR))
     ap.add_argument("--resolution", type=float, default=None, help="largest triangle edge in m (default 2 r_max)")
