@@ -16,6 +16,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from .caveats import FIGURE_KEYS, SELF_NOTED, append_note_png, figure_note
+
 __all__ = ["FIGURES", "CONVEYOR_FIGURES", "REGISTRY", "Figure", "figures_for", "make_all", "make_one", "caption",
            "write_index"]
 
@@ -120,7 +122,6 @@ def make_one(name: str, scene, root: Path) -> Path:
     tmp = out.with_name(f".{out.stem}.tmp-{os.getpid()}.png")
     try:
         func(scene, root, tmp)
-        from .caveats import FIGURE_KEYS, SELF_NOTED, append_note_png, figure_note
         if name in FIGURE_KEYS and not fig.func.startswith(SELF_NOTED):   # what the scene cannot reproduce
             append_note_png(tmp, figure_note(scene, name, root, width=10_000))
         os.replace(tmp, out)

@@ -5,7 +5,7 @@ Two sources, both read off the run, never typed per scene:
 1. the scene's departures from the thesis values that matter for the figure: the schema defaults of the keys in
    ``THESIS_KEYS`` are Tables 3.1–3.3's values (``pipeline.scene``), so a key whose value differs from its default
    is a departure ("r_P 1.5 mm (thesis 0.9)");
-2. the run's own caveats (:func:`pipeline.report.caveats`: steady state not reached, continuity off, CG flux
+2. the run's own caveats (:func:`pipeline.run_caveats.caveats`: steady state not reached, continuity off, CG flux
    short of the crossings, FEM not periodic) from the ``metrics.json`` of the stages the figure is drawn from.
 
 :func:`figure_note` returns the wrapped text (empty for a paper scene whose run has no caveat); the figure
@@ -17,6 +17,8 @@ from __future__ import annotations
 import json
 import textwrap
 from pathlib import Path
+
+from pipeline.run_caveats import caveats
 
 __all__ = ["THESIS_KEYS", "FIGURE_KEYS", "SELF_NOTED", "departures", "figure_note", "add_note", "append_note_png"]
 
@@ -100,8 +102,6 @@ def departures(scene, keys=None) -> list[str]:
 def _run_caveats(scene, root, stages) -> list[str]:
     if root is None:
         return []
-    from pipeline.report import caveats
-
     metrics = {}
     for st in stages:
         p = Path(root) / st / "metrics.json"
