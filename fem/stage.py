@@ -429,6 +429,8 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
             w.write(flow.t)
             w.close()
     metrics = _metrics(st, flow, res, feed)
+    if not feed_zone.stress:      # a resumed run that was finished: the checkpoint's state stands for the period
+        feed_zone.sample()
     metrics["inlet_plane"] = inlet_plane_record(st, transport)
     metrics.update(plug_checks(st, flow, res, feed_zone, metrics))
     metrics["resumed_from_t_s"] = resumed
@@ -789,10 +791,46 @@ def run(scene, outdir, inlet=None, **overrides) -> dict:
     if scene.fem.noise_band and inlet is not None and outdir is not None:
         m["noise_band"] = noise_band(st, inlet, series)
         m["wall_time_s"] += m["noise_band"]["wall_time_s"]
+    if series is not None:
+        m["side_to_side"] = side_to_side_record(st, series, m.get("noise_band"))
+    if outdir is not None:
         tmp = Path(outdir) / f".metrics.json.tmp-{os.getpid()}"
         tmp.write_text(json.dumps(m, indent=2, default=float) + "\n")
         os.replace(tmp, Path(outdir) / "metrics.json")
     return m
+
+
+def side_to_side_record(st: FEMSettings, series: dict, band: dict | None) -> dict:
+    """metrics.json ``side_to_side`` (fem/side_to_side.py): over the last screw period, the first harmonic of the
+    ribbon density and roll pressure at A and B and of A − B, resolved against the noise band's replicates, and
+    the lag of the ribbon's side-to-side difference behind the inlet's."""
+    from fem.side_to_side import first_harmonic, lag, side_to_side
+    t = np.asarray(series["times"], float)
+    n = max(1, int(round(st.period / st.flow.dt)))
+    last = slice(max(0, len(t) - n), None)
+    tl = t[last]
+    rep = (lambda k: band.get(f"{k}_replicates")) if band else (lambda k: None)
+    out = {"times_s": [float(tl[0]), float(tl[-1])], "period_s": st.period}
+    for q in ("density", "pressure"):
+        a, b = (np.asarray(series[f"{q}_{s}"], float)[last] for s in ("A", "B"))
+        zero = np.zeros_like(a)
+        z_rep = None if rep(f"{q}_A") is None else [zero] * len(rep(f"{q}_A"))
+        out[q] = side_to_side(tl, a, b, st.period, rep(f"{q}_A"), rep(f"{q}_B"))
+        out[f"{q}_A"] = side_to_side(tl, a, zero, st.period, rep(f"{q}_A"), z_rep)
+        out[f"{q}_B"] = side_to_side(tl, b, zero, st.period, rep(f"{q}_B"), z_rep)
+    vz = series.get("inlet_velocity_z")
+    if vz is not None and len(vz) == len(t):
+        vz = np.asarray(vz, float)[last]                      # (t, y, x) on the inlet plane
+        nx = vz.shape[2]
+        xs = np.linspace(-0.5, 0.5, nx) * st.geometry.w_roll
+        iA = int(np.argmin(np.abs(xs - (-0.5 * st.geometry.w_roll + st.trace_offset))))
+        iB = int(np.argmin(np.abs(xs - (0.5 * st.geometry.w_roll - st.trace_offset))))
+        d_in = np.nanmean(vz[:, :, iA], axis=1) - np.nanmean(vz[:, :, iB], axis=1)
+        m_in, a_in, p_in = first_harmonic(tl, d_in, st.period)
+        out["inlet_velocity_z"] = {"mean_difference": m_in, "amplitude": a_in, "phase_rad": p_in}
+        out["lag_inlet_to_gap_s"] = lag(p_in, out["density"]["phase_rad"], st.period)
+        out["lag_inlet_to_gap_periods"] = out["lag_inlet_to_gap_s"] / st.period
+    return out
 
 
 #: traces of the FEM run that get a noise band

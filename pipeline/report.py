@@ -104,6 +104,56 @@ def nip_state_lines(metrics: dict) -> list[str]:
     return [out[0], ""] + [" ".join(out[2:]), ""]
 
 
+THESIS_STEADY_S = 3.0    # thesis 3.5.2: "at around t* = 3 s the roll compaction reaches a steady-state condition"
+
+
+def _resolved_word(rec: dict | None, what: str = "amplitude") -> str:
+    if not rec or rec.get(f"{what}_resolved") is None:
+        return "not resolved (no noise band)"
+    return "agrees" if rec[f"{what}_resolved"] else "not resolved"
+
+
+def thesis_comparison_lines(metrics: dict) -> list[str]:
+    """The report's paragraph comparing the run with the thesis' chapter-3.5.2 statements; each gets agrees / does
+    not / not resolved with its numbers, all read from the FEM metrics (``side_to_side``, ``periodic_state``)."""
+    fem = metrics.get("fem", {})
+    side, ps = fem.get("side_to_side") or {}, fem.get("periodic_state") or {}
+    if not side or not ps:
+        return []
+    T = side["period_s"]
+
+    def amp(rec, sc, unit):
+        hw = rec.get("amplitude_half_width")
+        return f"A₁ = {sc * rec['amplitude']:.3g}" + (f" ± {sc * hw:.2g}" if hw is not None else "") + f" {unit}"
+
+    rows = []
+    tr = [side.get(k) for k in ("density_A", "density_B", "pressure_A", "pressure_B")]
+    words = [_resolved_word(r) for r in tr]
+    w = "agrees" if "agrees" in words else words[0]
+    rows.append(f"\"A sinusoidal pattern with the screw period\": {w} — first harmonic at T_S = {T:.3g} s of "
+                f"ρ_A {amp(tr[0], 1, '')}, ρ_B {amp(tr[1], 1, '')}, p_A {amp(tr[2], 1e-6, 'MPa')}, "
+                f"p_B {amp(tr[3], 1e-6, 'MPa')} (95 % DEM-noise intervals).")
+    d, p = side["density"], side["pressure"]
+    w1 = "agrees" if "agrees" in (_resolved_word(d), _resolved_word(d, "mean"), _resolved_word(p),
+                                  _resolved_word(p, "mean")) else _resolved_word(d)
+    hm = d.get("mean_half_width")
+    rows.append(f"\"At a given time one side of the ribbon is denser than the other\": {w1} — ρ_A − ρ_B has mean "
+                f"{d['mean_difference']:+.3g}" + (f" ± {hm:.2g}" if hm is not None else "") + f" and "
+                f"{amp(d, 1, '')} at φ₁ = {d['phase_rad']:+.2f} rad; p_A − p_B {amp(p, 1e-6, 'MPa')}" + (
+                    f"; the side-to-side difference lags the inlet's by {side['lag_inlet_to_gap_s']:.3g} s "
+                    f"({side['lag_inlet_to_gap_periods']:.2f} T_S)" if "lag_inlet_to_gap_s" in side else "") + ".")
+    if ps.get("reached"):
+        settled = ps["t_reached_s"] - 2 * T          # the first of the two settled periods began here
+        ok = abs(settled - THESIS_STEADY_S) <= T
+        rows.append(f"\"Steady after about {THESIS_STEADY_S:g} s\": {'agrees' if ok else 'does not agree'} — the "
+                    f"FEM's periods are settled from t = {settled:.3g} s (criterion met at {ps['t_reached_s']:.3g} s,"
+                    f" after two settled periods).")
+    else:
+        rows.append(f"\"Steady after about {THESIS_STEADY_S:g} s\": does not agree — no periodic state within "
+                    f"{ps.get('periods_marched', 0):.1f} screw periods.")
+    return ["## Against the thesis (chapter 3.5.2)", "", *[f"- {r}" for r in rows], ""]
+
+
 def _verdict(rec: dict) -> str:
     """'resolved (p = …)' or 'not resolved (p = …)' of a first-harmonic record of the CG metrics."""
     return f"{'resolved' if rec['resolved'] else 'not resolved'} (p = {rec['p_value']:.2g})"
@@ -203,7 +253,7 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
             lines.append(f"| wall time, {stage} | {_fmt(wt)} | s |")
         if "wall_time_s" in m and "wall_time_march_s" in m:    # the part of it spent marching (after mesh, forms)
             lines.append(f"| wall time, {stage} time march | {_fmt(m['wall_time_march_s'])} | s |")
-    lines += [""] + nip_state_lines(metrics) + screw_signal_lines(metrics)
+    lines += [""] + thesis_comparison_lines(metrics) + nip_state_lines(metrics) + screw_signal_lines(metrics)
     missing_stages = [s for s in ("dem", "cg", "fem") if s not in metrics]
     if missing_stages:
         lines += ["", f"Stages without results: {', '.join(missing_stages)}."]

@@ -33,7 +33,7 @@ def caveats(scene, metrics: dict) -> list[str]:
         if ps.get("reached") is False or ("reached" not in ps and abs(stored) > tol * qi):
             how = ("(fem.max_periods was reached first)" if ps.get("requested")
                    else "(set fem.max_periods to march on to it; the run resumes from its checkpoint)")
-            out.append(f"The FEM nip has not reached its periodic state {how}: it stored {100 * stored / qi:.1f} % "
+            out.append(f"The FEM nip has not reached its periodic state {how}: it stored {100 * stored / qi:.2g} % "
                        f"of its inflow in the last screw period; pressures and densities are transient values.")
         if clipped > 0.01 * qi:                       # the stage's clip message threshold (fem/stage.py)
             out.append(f"The FEM density clip removed {100 * clipped / qi:.0f} % of the inflow in the last period: "

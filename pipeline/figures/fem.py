@@ -81,12 +81,19 @@ def plot_outlet_two_times(out, *, x, roll_angle, times, t_pick, velocity_z_mid, 
     return _save(fig, out)
 
 
-def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band=None, caption=""):
-    """Fig. 3.15: ribbon maps of a) relative density and b) contact pressure at the minimum gap over width and time,
-    with the A and B lines, and their traces; ``band`` (the FEM metrics' ``noise_band``) shades the traces' 95 %
-    band from the DEM sampling noise over the period it covers."""
-    fig = Figure(figsize=(12, 8), layout="constrained")     # the upper x labels clear the lower titles
-    axs = fig.subplots(2, 2, gridspec_kw={"width_ratios": [2.2, 1]})
+def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band=None, caption="", side=None,
+                     period=None, n_shown=2):
+    """Fig. 3.15: ribbon maps of a) relative density and b) contact pressure at the minimum gap over width and time
+    (the last ``n_shown`` screw periods when ``period`` is given), with the A and B lines, and their traces;
+    ``band`` (the FEM metrics' ``noise_band``) shades the traces' 95 % band from the DEM sampling noise over the
+    period it covers; ``side`` (metrics ``side_to_side``) adds the A − B difference with its first harmonic, its
+    band and whether it is resolved."""
+    times = np.asarray(times, float)
+    keep = times >= times[-1] - n_shown * period - 1e-9 * period if period else np.ones(len(times), bool)
+    times, density_gap, pressure_gap = times[keep], np.asarray(density_gap)[keep], np.asarray(pressure_gap)[keep]
+    ncol = 3 if side else 2
+    fig = Figure(figsize=(15 if side else 12, 8), layout="constrained")   # upper x labels clear the lower titles
+    axs = fig.subplots(2, ncol, gridspec_kw={"width_ratios": [2.2, 1, 1][:ncol]})
     X, T = np.meshgrid(np.asarray(x) * CM, np.asarray(times))
     for r, (data, lab, sc) in enumerate(((density_gap, "relative density [-]", 1.0),
                                          (pressure_gap, "contact pressure [MPa]", MPA))):
@@ -111,9 +118,41 @@ def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band
         axs[r, 1].set_ylabel(lab)
         axs[r, 1].legend(fontsize=7)
         axs[r, 0].set_title(("a) ", "b) ")[r] + lab, fontsize=9)
+        if side:
+            q = ("density", "pressure")[r]
+            tr = [np.array([np.interp(xx, x, row) for row in d]) for xx in (x_A, x_B)]
+            _plot_difference(axs[r, 2], times, tr[0] - tr[1], side.get(q), band, q, sc, lab, period)
     if caption:
         fig.suptitle(caption, fontsize=9)
     return _save(fig, out)
+
+
+def _plot_difference(ax, times, diff, rec, band, q, sc, lab, period):
+    """The A − B panel of fig. 3.15: the difference, its fitted first harmonic and the 95 % DEM-noise band."""
+    from fem.side_to_side import verdict
+    line, = ax.plot(times, diff, color="k", lw=1.2, label="A − B")
+    if rec and period:
+        tt = np.linspace(times[0], times[-1], 200)
+        w = 2 * np.pi / period
+        ax.plot(tt, sc * (rec["mean_difference"] + rec["amplitude"] * np.sin(w * tt + rec["phase_rad"])), "--",
+                color="C3", label="first harmonic at ω_S")
+    ra, rb = (band.get(f"{q}_{s}_replicates") if band else None for s in ("A", "B"))
+    if ra is not None and rb is not None and len(ra) >= 2:
+        from scipy import stats
+        dg = (np.asarray(ra, float) - np.asarray(rb, float)) * sc
+        G = len(dg)
+        hw = stats.t.ppf(0.975, G - 1) * np.sqrt((G - 1) / G * np.sum((dg - dg.mean(axis=0)) ** 2, axis=0))
+        tb = np.asarray(band["times_s"], float)
+        mid = np.interp(tb, times, diff)
+        ax.fill_between(tb, mid - hw, mid + hw, color="0.6", alpha=0.4, lw=0, label="95 % band, DEM noise")
+    ax.axhline(0, color="0.5", lw=0.6)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(f"A − B, {lab}")
+    if rec:
+        hw_a = rec.get("amplitude_half_width")
+        ax.set_title(f"A − B: A₁ = {sc * rec['amplitude']:.3g}" + (f" ± {sc * hw_a:.2g}" if hw_a is not None else "")
+                     + f", φ₁ = {rec['phase_rad']:+.2f} rad: {verdict(rec)}", fontsize=8)
+    ax.legend(fontsize=7)
 
 
 def plot_period_budget(out, *, budget, tolerance=0.01, caption="", periodic=None):
@@ -203,13 +242,15 @@ def fig3_15(scene, root, out):
     d = _read(root)
     p_gap = 0.5 * (np.max(d.pressure_upper, axis=1) + np.max(d.pressure_lower, axis=1))   # peak over the angle
     import json
-    band = None
+    band = side = None
     try:
-        band = json.loads((Path(root) / "fem" / "metrics.json").read_text()).get("noise_band")
+        m = json.loads((Path(root) / "fem" / "metrics.json").read_text())
+        band, side = m.get("noise_band"), m.get("side_to_side")
     except (OSError, ValueError, AttributeError):
-        band = None
+        band = side = None
     return plot_ribbon_maps(out, x=d.x, times=d.times, density_gap=d.density_gap, pressure_gap=p_gap, x_A=d.x_A,
-                            x_B=d.x_B, band=band if isinstance(band, dict) else None, caption=_caption(scene))
+                            x_B=d.x_B, band=band if isinstance(band, dict) else None, caption=_caption(scene),
+                            side=side if isinstance(side, dict) else None, period=_period(scene, d))
 
 
 def fem_periods(scene, root, out):

@@ -47,6 +47,30 @@ def test_caveat_follows_the_periodic_criterion():
     ok = caveats(scene(), {"fem": fem_metrics(True)})
     assert not any("periodic state" in c for c in ok)
     bad = caveats(scene(), {"fem": fem_metrics(False, storage=0.03)})
-    assert any("has not reached its periodic state" in c and "3.0 %" in c for c in bad)
+    assert any("has not reached its periodic state" in c and "stored 3 %" in c for c in bad)
     text = "\n".join(nip_state_lines({"fem": fem_metrics(False)}))
     assert "NOT reached in 8.0 screw periods" in text
+
+
+def side(resolved, mean=0.02, amp=0.03):
+    def rec(a, m=0.0):
+        return {"mean_difference": m, "amplitude": a, "phase_rad": 0.5, "amplitude_half_width": 0.004,
+                "mean_half_width": 0.003, "amplitude_resolved": resolved, "mean_resolved": resolved}
+    return {"period_s": 1.25, "density": rec(amp, mean), "pressure": rec(2e6), "density_A": rec(0.01),
+            "density_B": rec(0.012), "pressure_A": rec(1e6), "pressure_B": rec(1.2e6), "lag_inlet_to_gap_s": 0.4,
+            "lag_inlet_to_gap_periods": 0.32}
+
+
+def test_thesis_paragraph_follows_the_harmonic_test():
+    from pipeline.report import thesis_comparison_lines
+    m = fem_metrics()
+    m["side_to_side"] = side(True)
+    text = "\n".join(thesis_comparison_lines({"fem": m}))
+    assert "sinusoidal pattern with the screw period\": agrees" in text and "A₁ = 0.01 ± 0.004" in text
+    assert "denser than the other\": agrees" in text and "mean +0.02 ± 0.003" in text and "0.4 s (0.32 T_S)" in text
+    # settled from 6.25 - 2 x 1.25 = 3.75 s: within a period of the thesis' 3 s
+    assert "Steady after about 3 s\": agrees" in text and "t = 3.75 s" in text
+    m["side_to_side"] = side(False)
+    text = "\n".join(thesis_comparison_lines({"fem": m}))
+    assert "screw period\": not resolved" in text and "than the other\": not resolved" in text
+    assert "agrees —" in text                                  # the steady time still agrees
