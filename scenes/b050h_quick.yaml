@@ -1,48 +1,33 @@
-# The B050H press at a fidelity that runs end to end in minutes on two cores: the default scene (`make demo`).
-# Each cheaper choice against b050h_paper is listed in `description`; measured accuracy and cost: docs/accuracy-cost.md.
+# The default scene (`make demo`): the thesis' B050H press at a fidelity that runs end to end in minutes on two
+# cores. Accuracy and cost of each choice: docs/accuracy-cost.md; what it departs from: `description`.
 name: b050h_quick
 fidelity: quick
 description: >
-  Quick variant of b050h_paper. Cheaper choices, each with its reason: (1) a 3-pitch screw (5.85 cm instead of
-  15 cm) under a 3 cm hopper, with the monitoring planes kept at Table 3.3's offsets from the screw tip, so fewer
-  particles sit in the barrel; (2) particles of r = 1.5 mm instead of 0.9 mm, ~4.6 times fewer for the same volume,
-  which needs the casing widened to R_C = 2.15 cm (blade-casing clearance 4 mm > 2 r_max = 3.3 mm; the thesis chose
-  its r_P the same way, as the largest that passes its 2 mm clearance); (3) a DEM gap of 12 mm (8 r_P; the
-  thesis' 3.6 mm is 4 r_P): the thesis widens the DEM gap on purpose so that the particles flow out easily, yet
-  not so far that the chamber empties (3.2.3); this screw (wider casing, larger particles) delivers ~6.4e-6 m^3/s
-  at 48 rpm, which 4 r_P = 6 mm cannot pass (~3.9e-6 m^3/s: the chamber kept filling, no steady state), while
-  12 mm keeps the capacity/delivery margin (~1.2) measured steady and screw-limited at 24 rpm with 6 mm; the
-  roll axes move with it so that z2 - z1 = 1.56 cm stays (z4 = z2 + sqrt(R^2 - (R + gap/2 - w/2)^2), z3
-  midway); (4) Young's modulus 1e6 Pa instead
-  of 1e10 Pa (softened particles, common DEM practice): dt = 4e-5 s passes the time-step guard (0.2 t_Rayleigh =
-  5.8e-5 s and 0.1 t_Hertz = 4.6e-5 s at 1 m/s for r_min = 1.35 mm) instead of 1e-6 s; the price is overlaps above
-  0.15 r where the flight's end face sweeps the bed at the back wall (max_overlap 0.3; measured maxima in
-  metrics.json); (5) a geometric pre-fill and 0.2 s of settling instead of pouring at 7500 1/s; (6) a
-  steady-state window of one screw period and threshold 0.10 (the one-period means of this small system scatter
-  by ~5 %), at most 5 s of transient (steady state came after 3.8 s), and 2 screw periods of data instead of 5;
-  (7) a CG square of 4.5 cm so that eq. 3.10 holds with Δ = 2.5 r_P = 3.75 mm; (8) a coarse FEM mesh; (9) a FEM gap (gap_fem) of 6 mm instead of the thesis' 2 mm, see below. The screw
-  and roll speeds are the thesis' (48 and 6 rpm). What it cannot reproduce: with the gap passing what the screw
-  delivers, the chamber is fed, not flooded - the top of the chamber above the screw mouth stays partly empty
-  (fig. 3.3), where the thesis' chamber is densely packed; the enclosed barrel between the hopper and z1 is
-  2.85 cm long instead of ~11 cm, so the barrel plateau of fig. 3.9 is short; 2 periods of data make the phase
-  averages (figs. 3.8, 3.10) noisier than the thesis' 5; at the thesis' 2 mm gap the FEM nip could not pass
-  this DEM feed (the CG volume flow at the inlet density 0.30) below full density (a ribbon density of ~1.8 by the
-  FEM's ribbon_density_estimate); the FEM gap is therefore 6 mm, where the same feed leaves at ~0.61
-  (fem.ribbon_density_target 0.60, a usual MCC ribbon density), so the FEM figures 3.13-3.15 are for a three times
-  wider gap than the thesis';
-  (10) the FEM inlet lies on the rolls at 35 deg (fem.inlet_angle), not at the CG plane z1: the CG field is
-  carried to it by plug transport, because a kinematic inlet at z1 compacts the feed zone into a plug.
+  The thesis' B050H press (chapter 3), made cheap. Departures from the thesis, each for speed unless said:
+  (1) a 3-pitch screw under a 3 cm hopper (monitoring planes at Table 3.3's offsets from the screw tip);
+  (2) particles of r = 1.5 mm, not 0.9 mm, in a casing widened to R_C = 2.15 cm so that they pass the flight;
+  (3) Young's modulus 1e6 Pa, not 1e10 Pa (dt 4e-5 s instead of 1e-6 s);
+  (4) a geometric pre-fill, not pouring;
+  (5) a DEM gap of 12 mm, not 3.6 mm (the thesis also widens the DEM gap; this screw delivers more than 6 mm passes);
+  (6) 4 screw periods of data, not 5, and a one-period steady-state window;
+  (7) a coarse FEM mesh (4 mm);
+  (8) an FEM gap of 6 mm, not 2 mm: at 2 mm the nip cannot pass this feed below full density
+      (the mass balance gives a ribbon density of ~1.8); at 6 mm it is ~0.6, a usual MCC ribbon;
+  (9) the FEM inlet on the rolls at 35 deg, not at the CG plane z1: the CG field is carried to it by plug
+      transport, because a kinematic inlet at z1 compacts the feed zone into a plug.
+  The screw and roll speeds are the thesis' (48 and 6 rpm). The chamber is fed, not flooded: its top stays
+  partly empty (fig. 3.3).
 seed: 12345
 device:
   kind: b050h
   screw: {length: 0.0585, pitch: 0.0195, flight_thickness: 0.005, blade_radius: 0.0175, shaft_radius: 0.0095,
           casing_radius: 0.0215, omega_rpm: 48.0, rotation: clockwise}
-  chamber: {width: 0.06, taper_length: 0.015}
-  # gap_fem 6 mm: the FEM nip passes this DEM feed at a ribbon density near 0.6 (2 mm would need ~1.8; description)
+  chamber: {width: 0.06, taper_length: 0.015}   # the DEM chamber narrows to the roll width after z1
+  # gap_dem 12 mm lets the DEM chamber drain at this screw's delivery; gap_fem 6 mm passes it at ρ ≈ 0.6
   rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.012, gap_fem: 0.006, omega_rpm: 6.0}
   hopper: {z_start: 0.0, length: 0.03, width: 0.035, height: 0.045}
   planes: {z0: 0.0285, z1: 0.0585, z2: 0.0741, z3: 0.09545, z4: 0.11681}   # z2: rolls meet the chamber walls
-particles: {density: 1560.0, radius: 0.0015, polydispersity: 0.10, youngs_modulus: 1.0e6, poisson: 0.30}
+particles: {density: 1560.0, radius: 0.0015, polydispersity: 0.10, youngs_modulus: 1.0e6, poisson: 0.30}   # softened
 walls: {youngs_modulus: 1.8e11, poisson: 0.30}
 contacts:
   particle_particle: {restitution: 0.83, friction: 0.53, rolling_friction: 0.25}
@@ -52,17 +37,17 @@ effects:
   fem: {roll_friction: coulomb, seal_friction: coulomb, inlet: cg}
 dem:
   dt: 4.0e-5
-  max_overlap: 0.3
+  max_overlap: 0.3       # the flight's end face sweeps the bed at the back wall: overlaps up to ~0.25 r
   output_interval: 0.01
   full_snapshot_interval: 0.25
-  gathering_periods: 2
+  gathering_periods: 4   # the harmonic fit's noise falls as 1/sqrt(periods): ~12 % on the inlet v_z at 4
   loading: {mode: prefill, insertion_rate: 7500.0, screw_speed_fraction: 0.25, target_particles: 40000,
             max_time: 0.2}
-  steady: {threshold: 0.10, window_periods: 1.0, max_transient_time: 5.0}
+  steady: {threshold: 0.10, window_periods: 1.0, max_transient_time: 5.0}   # one-period means scatter by ~5 %
 cg:
   grid: {size: 0.045, nx: 39, ny: 25}
-  width_factor: 2.5
-  n_periods: 2          # the whole gathering window; the harmonic fit (K = 1) keeps its noise near 18 %
+  width_factor: 2.5       # Δ = 2.5 r_P: eq. 3.10 holds on the 4.5 cm square
+  n_periods: 4          # the whole gathering window
 fem:
   mesh: {size: 0.004, refinement: 0.5}
   inlet_angle: 35.0     # FEM inlet on the rolls, upstream of the nip; the z1 CG field is carried to it (fem-flow.md)
