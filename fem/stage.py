@@ -633,7 +633,7 @@ def _metrics(st, flow, res, feed) -> dict:
         "t_reached_s": reached if reached is not None else (float(flow.t) if ok else None),
         "periods_to_reach": (reached if reached is not None else float(flow.t)) / st.period if ok else None,
         "t_max_s": st.t_max, "periods_marched": float(flow.t / st.period),
-        "cpu_time_march_s": float(res.get("cpu_time", float("nan")))}
+        "cpu_time_march_s": (float(res["cpu_s"][-1]) if len(res.get("cpu_s", [])) else float("nan"))}
     if st.t_max is not None and not m["periodic_state"]["reached"]:
         m["solver_messages"].append(
             f"the periodic state was not reached by t_max = {st.t_max:.6g} s ({st.t_max / st.period:g} periods): "

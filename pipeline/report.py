@@ -66,6 +66,12 @@ def nip_state_lines(metrics: dict) -> list[str]:
     elif ip:
         out.append(f"The FEM inlet is the CG plane (z = {100 * ip['z_in_m']:.2f} cm, roll angle "
                    f"{ip['roll_angle_deg']:.1f}°), as in the thesis.")
+    r = fem.get("fem_over_dem_inlet_mass_rate")
+    if isinstance(r, (int, float)):
+        out.append(f"The FEM is fed the CG velocity at the thesis' inlet density ρ_in (its tapped density), not the "
+                   f"DEM's solid fraction (flux-weighted {fem.get('dem_inlet_solid_fraction_flux_weighted', 0):.2f} "
+                   f"at z1): it takes in {r:.2f} of the DEM's mass rate; the mass-balance ribbon density of this "
+                   f"feed is {fem.get('ribbon_density_estimate', float('nan')):.3f}.")
     if ps.get("reached"):
         cpu = ps.get("cpu_time_march_s")
         out.append(f"Periodic state reached after {ps['periods_to_reach']:.0f} screw periods "
@@ -100,7 +106,8 @@ def nip_state_lines(metrics: dict) -> list[str]:
     if dc.get("peak_over_die"):
         out.append(f"Peak roll pressure {fem['peak_pressure_Pa'] / 1e6:.3g} MPa against the die-curve pressure "
                    f"{dc['die_pressure_at_rho_gap_Pa'] / 1e6:.3g} MPa at the ribbon density {dc['rho_gap']:.3f}: "
-                   f"ratio {dc['peak_over_die']:.2f} (shear in the nip lowers the pressure a density needs).")
+                   f"ratio {dc['peak_over_die']:.2f} (the peak is the largest over the width, the density the "
+                   f"width's mean; shear in the nip lowers the pressure a density needs).")
     return [out[0], ""] + [" ".join(out[2:]), ""]
 
 
@@ -124,7 +131,8 @@ def thesis_comparison_lines(metrics: dict) -> list[str]:
 
     def amp(rec, sc, unit):
         hw = rec.get("amplitude_half_width")
-        return f"A₁ = {sc * rec['amplitude']:.3g}" + (f" ± {sc * hw:.2g}" if hw is not None else "") + f" {unit}"
+        return (f"A₁ = {sc * rec['amplitude']:.3g}" + (f" ± {sc * hw:.2g}" if hw is not None else "")
+                + (f" {unit}" if unit else ""))
 
     rows = []
     tr = [side.get(k) for k in ("density_A", "density_B", "pressure_A", "pressure_B")]

@@ -11,7 +11,7 @@ _SERIES = ("pressure_upper", "pressure_lower", "density_gap", "pressure_A", "pre
            "nip_angle", "neutral_angle", "force_upper", "force_lower", "torque_upper", "torque_lower",
            "peak_pressure", "velocity_z_mid", "density_mid", "inlet_velocity_z", "slip_centre")
 RECORDED = _SERIES + ("times", "mass_in", "mass_out", "mass_total", "newton_its", "cuts", "rho_min", "rho_max",
-                      "clipped_low", "clipped_high", "clipped_mass", "moved_mass")
+                      "clipped_low", "clipped_high", "clipped_mass", "moved_mass", "cpu_s")
 
 
 def march(flow, probe, t_end: float, record_from: float = 0.0, callback=None, series: dict | None = None,
@@ -24,8 +24,8 @@ def march(flow, probe, t_end: float, record_from: float = 0.0, callback=None, se
 
     Returns a dict of arrays over the recorded times plus ``times``, ``mass_in``, ``mass_out``, ``mass_total``,
     ``newton_its``, ``cuts``, ``clipped_mass`` (∫(ρ − clip ρ) dx removed per step), ``moved_mass`` (mass above
-    the ceiling moved to neighbouring nodes per step, ceiling.py), ``messages``, ``wall_time`` and ``cpu_time``
-    (this process) [s]."""
+    the ceiling moved to neighbouring nodes per step, ceiling.py), ``cpu_s`` (the CPU time of the march
+    so far, this rank, cumulative over resumed runs), ``messages``, ``wall_time`` and ``cpu_time`` (this call) [s]."""
     rec = {k: [] for k in RECORDED}
     rec["messages"] = []
     if series:
@@ -33,6 +33,9 @@ def march(flow, probe, t_end: float, record_from: float = 0.0, callback=None, se
             rec[k] = list(series.get(k, []))
     msgs = rec["messages"]
     t0, c0 = time.perf_counter(), time.process_time()
+    if len(rec["cpu_s"]) < len(rec["times"]):      # a record from before cpu_s was kept: unknown there
+        rec["cpu_s"] = [float("nan")] * (len(rec["times"]) - len(rec["cpu_s"])) + rec["cpu_s"]
+    cpu0 = float(rec["cpu_s"][-1]) if rec["cpu_s"] and np.isfinite(rec["cpu_s"][-1]) else 0.0
     if not flow.started:
         flow.initialise(flow.t)
     eps = 1e-9 * max(1.0, abs(t_end))
@@ -57,6 +60,7 @@ def march(flow, probe, t_end: float, record_from: float = 0.0, callback=None, se
             rec["clipped_high"].append(r.clipped_high)
             rec["clipped_mass"].append(r.clipped_mass)
             rec["moved_mass"].append(r.moved_mass)
+            rec["cpu_s"].append(cpu0 + time.process_time() - c0)    # this rank's CPU, cumulative over resumes
             for k, v in o.items():
                 if not np.all(np.isfinite(v)):
                     from .solver import FlowSolverError
