@@ -29,7 +29,7 @@ def use_safe_threading_layer() -> str:
     returns the layer requested (``"default"`` = the priority list; Numba loads it at the first parallel launch).
 
     Must run before the first parallel kernel executes (it does: the stage packages call it on import)."""
-    import numba
+    import numba  # numba: loaded by the stage that calls this, not by every importer of the ground floor
 
     if not os.environ.get("NUMBA_THREADING_LAYER"):
         numba.config.THREADING_LAYER = "default"

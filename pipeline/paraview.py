@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .contracts.particles import read_particles
+
 __all__ = ["write_vtu", "particles_to_paraview"]
 
 _VTK_TYPES = {np.dtype(np.float64): "Float64", np.dtype(np.int64): "Int64", np.dtype(np.uint8): "UInt8"}
@@ -56,8 +58,6 @@ def write_vtu(path, position, point_data: dict, time: float | None = None) -> Pa
 def particles_to_paraview(particles_h5, outdir, group: str = "full") -> Path | None:
     """One VTU per snapshot of ``group`` of ``particles_h5`` and ``particles.pvd`` in ``outdir``; None if the file
     has no such group."""
-    from .contracts.particles import read_particles
-
     outdir = Path(outdir)
     with read_particles(particles_h5) as pf:
         g = pf.groups.get(group)

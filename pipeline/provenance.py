@@ -7,6 +7,7 @@ from __future__ import annotations
 import datetime as _dt
 import subprocess
 from functools import lru_cache
+from importlib.metadata import version
 from pathlib import Path
 
 __all__ = ["package_version", "git_commit", "utc_now"]
@@ -15,8 +16,6 @@ __all__ = ["package_version", "git_commit", "utc_now"]
 def package_version() -> str:
     """Installed version of rollcomp (``importlib.metadata``), or ``"unknown"``."""
     try:
-        from importlib.metadata import version
-
         return version("rollcomp")
     except Exception:  # not installed (running from a plain checkout)
         return "unknown"

@@ -44,6 +44,7 @@ is p/ρ where ρ reaches it). Version 1 files (bins only, no ``phase_method``) a
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from dataclasses import replace as _replace
 from pathlib import Path
 
 import numpy as np
@@ -103,7 +104,6 @@ class InletHarmonics:
 
     def replicate(self, g: int) -> "InletHarmonics":
         """The fit without part g of the window (the delete-a-group jackknife), as an ``InletHarmonics``."""
-        from dataclasses import replace as _replace
         if not 0 <= g < self.n_replicates:
             raise ValueError(f"replicate {g} of {self.n_replicates}")
         return _replace(self, mass_density=self.replicates_mass_density[g],

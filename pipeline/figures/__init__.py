@@ -133,7 +133,7 @@ def make_one(name: str, scene, root: Path) -> Path:
 
 def make_all(scene, root: Path, only: list[str] | None = None) -> tuple[list[Path], list[tuple[str, str]]]:
     """Draw every figure whose inputs exist; returns (made paths, [(name, why not)]) and writes an index."""
-    import matplotlib
+    import matplotlib  # matplotlib: only where figures are drawn
 
     matplotlib.use("Agg")
     root = Path(root)

@@ -139,9 +139,9 @@ def append_note_png(path, note: str, fontsize: float | None = None, dpi: int = 1
     image width."""
     if not note:
         return
-    import matplotlib.image as mpimg
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    import matplotlib.image as mpimg  # matplotlib: only where figures are drawn
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # matplotlib
+    from matplotlib.figure import Figure  # matplotlib
 
     img = mpimg.imread(path)
     h, w = img.shape[:2]

@@ -13,6 +13,18 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
+from scipy import stats
+
+from coarse_grain.harmonic import design_matrix
+from coarse_grain.keys import InletInterpolator
+from coarse_grain.profiles import read_profiles
+from pipeline.contracts.common import ContractError
+from pipeline.contracts.inlet_fields import read_inlet_fields
+from pipeline.contracts.nip import read_nip
+
+from . import caption as _figure_caption
+from .caveats import add_note
+from .caveats import figure_note as _note
 
 __all__ = ["plot_outlet_slice", "plot_phase_vz", "plot_cylindrical_profiles", "plot_plane_vx",
            "plot_inlet_transfer", "plot_inlet_harmonic", "fig3_7", "fig3_8", "fig3_9", "fig3_10", "fig3_11",
@@ -29,7 +41,6 @@ def _save(fig: Figure, out, note: str = "") -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     FigureCanvasAgg(fig)
     if note:
-        from .caveats import add_note
         add_note(fig, note)
         fig.savefig(out, dpi=130, format="png", bbox_inches="tight", pad_inches=0.1)
     else:
@@ -141,10 +152,6 @@ def plot_cylindrical_profiles(out, *, z, v_r, v_phi, v_z, valid=None, planes=(),
 
 def _harmonic_curve(coef, cov, t, omega, t_origin, dof):
     """The fitted periodic part at times t and the half-width of its pointwise 95 % band."""
-    from scipy import stats
-
-    from coarse_grain.harmonic import design_matrix
-
     c = np.asarray(coef, float)
     K = (c.size - 1) // 2
     X = design_matrix(np.asarray(t, float), omega, K, t_origin)
@@ -237,8 +244,6 @@ def plot_inlet_harmonic(out, *, x, y, harmonic, mask, component=2, caption="", n
 def plot_inlet_transfer(out, fields, points, t=0.0, caption="", note=""):
     """Fig. 3.11: a) CG v_z at t* = t, b) the Keys transfer (eq. 3.14) of it onto ``points`` (m, 2) (FEM inlet
     nodes); points outside the CG grid are clamped to its edge."""
-    from coarse_grain.keys import InletInterpolator
-
     it = InletInterpolator(fields, outside="clamp")
     pts = np.asarray(points, float)
     vz_nodes = it.velocity(pts, t)[:, 2]
@@ -270,25 +275,18 @@ def plot_inlet_transfer(out, fields, points, t=0.0, caption="", note=""):
 
 # -- registry wrappers: draw(scene, root, out) ------------------------------------------------------------
 def _caption(scene):
-    try:
-        from . import caption
-        return caption(scene)
-    except ImportError:  # pragma: no cover
-        return getattr(scene, "name", "")
+    return _figure_caption(scene)
 
 
 def figure_note(scene, figure, root):
-    from .caveats import figure_note as _note
     return _note(scene, figure, root)
 
 
 def _profiles(root):
-    from coarse_grain.profiles import read_profiles
     return read_profiles(Path(root) / "cg" / "profiles.h5")
 
 
 def _inlet(root):
-    from pipeline.contracts.inlet_fields import read_inlet_fields
     return read_inlet_fields(Path(root) / "cg" / "inlet_fields.h5")
 
 
@@ -342,9 +340,6 @@ def fem_inlet_nodes(x_extent, y_extent, nx=61, ny=20):
 
 def fig3_11(scene, root, out):
     f = _inlet(root)
-    from pipeline.contracts.common import ContractError
-    from pipeline.contracts.nip import read_nip
-
     try:
         xs = read_nip(Path(root) / "fem" / "nip.h5").x
         xe = (float(np.min(xs)), float(np.max(xs)))

@@ -336,7 +336,7 @@ def main(argv=None) -> int:
     ap.add_argument("points", nargs="+", help="point.json files")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    from dem.scenes.conveyor import sweep_checks  # noqa: PLC0415  (top floor may import a stage)
+    from dem.scenes.conveyor import sweep_checks  # dem loads numba: only the sweep gatherer needs it, not the figures
     pts = []
     for p in a.points:
         with open(p) as f:

@@ -13,6 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
+from dem.scenes.b050h import b050h_geometry
+from dem.scenes.monitors import sigma_series
+from pipeline.contracts.particles import read_particles
+from pipeline.contracts.throughput import PHASES, read_throughput
+from pipeline.scene import load_scene
+
 from .caveats import add_note, figure_note
 
 __all__ = ["fig3_3", "fig3_6", "geometry_sections", "section_lines"]
@@ -21,10 +27,10 @@ CM = 100.0
 
 
 def _plt():
-    import matplotlib
+    import matplotlib  # matplotlib: only where figures are drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # matplotlib, after use("Agg")
 
     return plt
 
@@ -127,8 +133,6 @@ def _draw_lines(ax, lines, scale=CM):
 
 def geometry_sections(scene, outdir) -> list[Path]:
     """Draw the press sections into ``outdir`` (PNG); returns the paths."""
-    from dem.scenes.b050h import b050h_geometry
-
     plt = _plt()
     g = b050h_geometry(scene)
     outdir = Path(outdir)
@@ -185,10 +189,6 @@ def geometry_sections(scene, outdir) -> list[Path]:
 def fig3_3(scene, root, out) -> None:
     """Vertical section |x| < 1.5 r_max of the last full snapshot (in the gathering window if there is one),
     particles coloured by v_z (cm/s), with the wall outlines."""
-    from dem.scenes.b050h import b050h_geometry
-    from pipeline.contracts.particles import read_particles
-    from pipeline.contracts.throughput import read_throughput
-
     plt = _plt()
     root = Path(root)
     g = b050h_geometry(scene)
@@ -233,9 +233,6 @@ def fig3_3(scene, root, out) -> None:
 def fig3_6(scene, root, out) -> None:
     """Σ(V̇(z; t)) (eq. 3.9) at every plane against time: V̇ averaged over one screw period, V̇_steady its mean over
     the gathering window (red); phase boundaries dotted."""
-    from dem.scenes.monitors import sigma_series
-    from pipeline.contracts.throughput import PHASES, read_throughput
-
     plt = _plt()
     d = read_throughput(Path(root) / "dem" / "throughput.h5")
     t, rate = d["times"], d["volume_rate"]
@@ -275,8 +272,6 @@ def main(argv=None) -> int:
     if len(argv) != 3 or argv[0] != "geometry":
         print("usage: python -m pipeline.figures.dem geometry SCENE OUTDIR", file=sys.stderr)
         return 2
-    from pipeline.scene import load_scene
-
     for p in geometry_sections(load_scene(argv[1]), argv[2]):
         print(p)
     return 0
