@@ -432,6 +432,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     if not feed_zone.stress:      # a resumed run that was finished: the checkpoint's state stands for the period
         feed_zone.sample()
     metrics["inlet_plane"] = inlet_plane_record(st, transport)
+    metrics["feed_needs"] = feed_needs(st, feed)
     metrics.update(plug_checks(st, flow, res, feed_zone, metrics))
     metrics["resumed_from_t_s"] = resumed
     metrics["checkpoint"] = ck_path.name if ck_path is not None else None
@@ -511,6 +512,17 @@ def plug_checks(st: FEMSettings, flow, res, zone: FeedZoneMonitor, m: dict) -> d
     out["die_curve"] = {"rho_gap": m["ribbon_density_mean"], "die_pressure_at_rho_gap_Pa": p_die,
                         "peak_over_die": m["peak_pressure_Pa"] / p_die if p_die > 0 else None}
     return out
+
+
+def feed_needs(st: FEMSettings, feed: dict) -> dict:
+    """What the press needs to make the target ribbon density of this feed (mass balance, ρ_in Q = ρ_t δ w_R ω_R R):
+    the gap at the scene's roll speed, or the roll speed at the scene's gap."""
+    g, fl = st.geometry, st.flow
+    q = fl.rho_in * feed["inlet_volume_rate"]
+    rho_t = st.ribbon_density_target
+    return {"inlet_density": fl.rho_in, "ribbon_density_target": rho_t,
+            "gap_for_target_m": q / (rho_t * g.w_roll * fl.omega_roll * g.radius),
+            "roll_rpm_for_target": q / (rho_t * g.gap * g.w_roll * g.radius) * 60 / (2 * math.pi)}
 
 
 def inlet_plane_record(st: FEMSettings, transport) -> dict:
@@ -775,6 +787,15 @@ def run(scene, outdir, inlet=None, **overrides) -> dict:
         f, period = _cg_inlet(inlet)
         st = replace(st, period=period)
         dem_rate = _dem_inlet_rate(inlet, st, float(scene.particles.density))
+        if scene.fem.inlet_density_source == "cg":       # the DEM's mass rate, at its flux-weighted solid fraction
+            phi = dem_rate["dem_inlet_solid_fraction_flux_weighted"]
+            if not (np.isfinite(phi) and st.flow.rho_floor < phi < st.flow.rho_ceiling):
+                raise FEMInputError(f"fem.inlet_density_source: got 'cg'; the CG field's flux-weighted solid "
+                                    f"fraction at z1 is {phi!r}, outside the FEM's ({st.flow.rho_floor}, "
+                                    f"{st.flow.rho_ceiling}): use 'scene' (fem.inlet_density)")
+            st = replace(st, flow=replace(st.flow, rho_in=float(phi)))
+            dem_rate["fem_over_dem_inlet_mass_rate"] = 1.0
+            dem_rate["fem_inlet_mass_rate_nominal"] = dem_rate["dem_inlet_mass_rate"]
         inlet_id = "cg:" + hashlib.sha256(Path(inlet).read_bytes()).hexdigest()
     else:
         U = st.uniform_velocity or _default_speed(st)

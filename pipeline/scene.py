@@ -406,6 +406,11 @@ class FemSettings(_Model):
     material: Literal["mcc_ph102"] = F("mcc_ph102", doc="DPC parameter table (fem/data, MCC Avicel PH-102).")
     inlet_density: float = F(0.30, unit="-", doc="Relative density at the inlet (tapped MCC 0.47/1.56 g/cm^3).",
                              gt=0, lt=1)
+    inlet_density_source: Literal["scene", "cg"] = F(
+        "scene", doc="Relative density of the FEM's feed: `scene` — `inlet_density` (the thesis' tapped density; the "
+                     "FEM then takes in ρ_in/φ_DEM of the DEM's mass rate); `cg` — the CG field's flux-weighted "
+                     "solid fraction at z1 (the DEM's mass rate; the ribbon gets denser: metrics.json `feed_needs` "
+                     "gives the gap or roll speed for `ribbon_density_target`).")
     roll_friction: float = F(0.4, unit="-", doc="Coulomb μ between powder and rolls (3.2.4).", ge=0, le=2)
     seal_friction: float = F(0.4, unit="-", doc="Coulomb μ between powder and cheek plates (3.2.4).", ge=0, le=2)
     alpha: float = F(0.01, unit="-", doc="DPC transition-surface parameter α (eq. 3.5).", ge=0, le=0.2)
