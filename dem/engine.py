@@ -7,6 +7,7 @@ Masses follow from the material density. Integration, lists and forces: :mod:`de
 """
 from __future__ import annotations
 
+import importlib
 import math
 import time
 from dataclasses import dataclass, field
@@ -15,9 +16,12 @@ from typing import Callable, Sequence
 import numba
 import numpy as np
 
+from .checkpoint import read_checkpoint, write_checkpoint
 from .contact import ContactModel
+from .insertion import place_spheres
 from .kernels import STATUS_OK, STATUS_OVERLAP, make_stepper
 from .materials import DemInputError, MaterialTable
+from .progress import Progress
 from .timestep import HERTZ_FRACTION, RAYLEIGH_FRACTION, check_dt, time_scales
 
 __all__ = ["Particles", "Insertion", "Removal", "Periodic", "DemSetup", "Simulation", "SimulationError",
@@ -314,7 +318,6 @@ class Simulation:
         """Bound (m/s) of how fast the walls' distance fields change over [t0, t1] (rebuild criterion)."""
         if self.walls is None:
             return 0.0
-        import importlib  # noqa: PLC0415
         speed = importlib.import_module(self.wall_module).wall_max_approach_speed
         return max((max(speed(self.walls, w, t0), speed(self.walls, w, t1)) for w in range(self.nw)), default=0.0)
 
@@ -388,7 +391,6 @@ class Simulation:
 
     # ---------------------------------------------------------------- insertion / removal
     def _exchange(self):
-        from .insertion import place_spheres  # noqa: PLC0415
         for k, ins in enumerate(self.setup.insertion):
             # owed particles accumulate at the current rate (a callback may change ins.rate during the run)
             a = max(self._ins_last[k], ins.t_start)
@@ -419,7 +421,6 @@ class Simulation:
         """Advance to ``t_end`` (s). Callbacks run every ``every`` steps; insertion/removal every
         ``exchange_every`` steps; checkpoints every ``checkpoint_every`` s. Raises :class:`SimulationError`
         when the watch trips (the last checkpoint is kept)."""
-        from .progress import Progress  # noqa: PLC0415
         dt = self.setup.dt
         n_total = int(round((t_end - self.t) / dt))
         if n_total <= 0:
@@ -486,7 +487,6 @@ class Simulation:
     def checkpoint(self, path, extra: dict | None = None):
         """Write the full state (incl. contact history and RNG state) atomically, with the caller's ``extra``
         arrays; see :mod:`dem.checkpoint`."""
-        from .checkpoint import write_checkpoint  # noqa: PLC0415
         if path is None:
             raise DemInputError("checkpoint path is None: set DemSetup.checkpoint_path")
         self.sync_lists()
@@ -495,5 +495,4 @@ class Simulation:
     @classmethod
     def restart(cls, setup: DemSetup, path) -> "Simulation":
         """Rebuild a Simulation from ``setup`` and the checkpoint at ``path``."""
-        from .checkpoint import read_checkpoint  # noqa: PLC0415
         return read_checkpoint(cls, setup, path)

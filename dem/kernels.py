@@ -18,6 +18,7 @@ Particle–wall contacts are computed per particle in the second pass (each part
 """
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 
 from .codegen import load_variant
@@ -72,7 +73,6 @@ def make_stepper(model, periodic: bool, walls: str | None):
     body = (here / "_step_template.py").read_text() + "\n" + (here / "neighbour.py").read_text().replace("from __future__ import annotations\n", "")
     deps = [here / "neighbour.py", *sorted((here / "contact").glob("*.py"))]
     if walls:
-        import importlib  # noqa: PLC0415
         mod = importlib.import_module(walls)
         src = Path(mod.__file__)
         deps += sorted(src.parent.rglob("*.py")) if src.name == "__init__.py" else [src]

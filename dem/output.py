@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.contracts.particles import ParticlesWriter
+
 __all__ = ["write_vtu", "ParticlesOutput", "SnapshotCallback"]
 
 
@@ -52,10 +54,9 @@ def write_vtu(path, position, radius, ids=None, velocity=None, omega=None, mater
 
 
 class ParticlesOutput:
-    """Context manager around ``pipeline.contracts.particles.ParticlesWriter`` (imported lazily)."""
+    """Context manager around ``pipeline.contracts.particles.ParticlesWriter``."""
 
     def __init__(self, path, scene_text="", attrs=None):
-        from pipeline.contracts.particles import ParticlesWriter  # noqa: PLC0415
         self.writer = ParticlesWriter(path, scene_text=scene_text, attrs=attrs)
 
     def snapshot(self, sim, group="full", mask=None):

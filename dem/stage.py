@@ -11,8 +11,14 @@ disagree. Its messages name scene keys.
 """
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
+
+from .materials import DemInputError
+from .scenes.b050h import GeometryError, b050h_geometry
+from .scenes.phases import B050HRun, materials_of
+from .timestep import HERTZ_FRACTION, RAYLEIGH_FRACTION, check_dt, time_scales
 
 __all__ = ["run", "preflight", "StageError"]
 
@@ -43,7 +49,6 @@ def preflight(scene, engine: str | None = None) -> None:
                          "runs through dem.scenes.conveyor, the workflow's conveyor rules)")
     if kind != "b050h":
         return
-    from .scenes.b050h import GeometryError, b050h_geometry  # noqa: PLC0415
     try:
         g = b050h_geometry(scene)
     except GeometryError as exc:
@@ -59,9 +64,6 @@ def preflight(scene, engine: str | None = None) -> None:
             if law is not None and not law.phi <= 1:
                 raise StageError(f"contacts.{key}.phi: got {law.phi!r}; the elasto-plastic law allows 0 < phi <= 1 "
                                  "(plasticity depth, eq. 4.2)")
-    from .materials import DemInputError  # noqa: PLC0415
-    from .scenes.phases import materials_of  # noqa: PLC0415
-    from .timestep import HERTZ_FRACTION, RAYLEIGH_FRACTION, check_dt, time_scales  # noqa: PLC0415
     try:
         mats = materials_of(scene).compile()
     except DemInputError as exc:
@@ -89,7 +91,7 @@ def run(scene, outdir, *, engine: str | None = None, np: int | None = None, dry_
     outdir = Path(outdir)
     preflight(scene, engine)
     if engine == "liggghts":
-        import dem.liggghts as L  # noqa: PLC0415
+        import dem.liggghts as L  # the LIGGGHTS back end: only for dem.engine liggghts
         runner = getattr(L, "run_scene", None)
         if runner is None:
             raise StageError("dem.engine = 'liggghts': the LIGGGHTS scene runner (dem.liggghts.run_scene) is not "
@@ -103,9 +105,6 @@ def run(scene, outdir, *, engine: str | None = None, np: int | None = None, dry_
     if kind != "b050h":
         raise StageError(f"device.kind = {kind!r}: the DEM stage runs 'b050h' scenes; the chapter-2 conveyor "
                          "scene is not built yet")
-    from .scenes.phases import B050HRun  # noqa: PLC0415
-
-    import os  # noqa: PLC0415
     if progress and os.environ.get("ROLLCOMP_PROGRESS") == "log":
         progress = False
     return B050HRun(scene, outdir, progress=None if progress else False, log=_log).run()

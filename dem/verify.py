@@ -19,15 +19,19 @@ parameters}`` with ``expected`` from theory:
 from __future__ import annotations
 
 import math
+import shutil
+import tempfile
 
 import numpy as np
 from scipy import integrate
 
+from dem.walls import WallSet
 from pipeline.verification import Case, Catalogue
 
 from .contact import ContactModel
 from .engine import Callback, DemSetup, Particles, Periodic, Simulation
 from .materials import Material, MaterialTable
+from .oblique_reference import oblique_reference, psi
 
 __all__ = ["run_cases", "CATALOGUE", "hertz_theory", "hertz_case", "restitution_case", "oblique_case",
            "rolling_cdt_case",
@@ -88,7 +92,6 @@ def hertz_theory(m_eff, r_eff, y_eff, v_rel):
 
 def _plane_walls(material, normal=(0.0, 1.0, 0.0)):
     """The plane y = 0 from dem.walls (its shapes have their own verification cases)."""
-    from dem.walls import WallSet  # noqa: PLC0415
     ws = WallSet()
     ws.add_plane((0.0, 0.0, 0.0), normal, material=material)
     return ws
@@ -204,7 +207,6 @@ def oblique_case(angle_deg, steps_per_contact=1000, tolerance=0.02):
 
 def oblique_sticking_case(angle_deg, steps_per_contact=1000, tolerance=0.01, reference_steps=20_000):
     """Chung & Ooi test 4 in the sticking regime: engine against the independently integrated model (two dicts)."""
-    from .oblique_reference import oblique_reference, psi  # noqa: PLC0415
     a = ALUMINA
     R, v, mu, e = a["radius"], a["speed"], a["mu"], a["e"]
     th = math.radians(angle_deg)
@@ -287,12 +289,10 @@ def periodic_momentum_case(n_side=6, steps=2000, threads=1, tolerance=1e-12):
 
 def _beside_liggghts(case, e):
     """Where ``liggghts`` is on PATH, run the same restitution case in LIGGGHTS and record its result beside ours."""
-    import shutil  # noqa: PLC0415
-    import tempfile  # noqa: PLC0415
     if not shutil.which("liggghts"):
         return
     try:
-        from dem.liggghts.cases import restitution_case as lig_case  # noqa: PLC0415
+        from dem.liggghts.cases import restitution_case as lig_case  # LIGGGHTS: only where it is on PATH
         with tempfile.TemporaryDirectory(prefix="rollcomp_lig_e_") as d:
             ref = lig_case(e, d)
         case["parameters"]["liggghts_measured_now"] = ref["measured"]

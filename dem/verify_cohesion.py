@@ -32,6 +32,7 @@ from .contact import ContactModel, make_pair_kernel
 from .contact import normal_elastoplastic as ep
 from .engine import Callback, DemSetup, Particles, Simulation
 from .materials import Material
+from .scenes.uniaxial import UniaxialSpec, run_uniaxial
 
 __all__ = ["run_cases", "CATALOGUE",
            "path_cases", "damping_case", "restitution_case", "equilibrium_case", "uniaxial_cases",
@@ -272,7 +273,6 @@ def uniaxial_cases(quick=True, spec=None):
     Δ̂_0 = Δ̂_max (1 − k̂_p/k̂_e) and slope_unloading / slope_loading = k̂_e / k̂_p,
     k̂_e = k̂_p + (1 − k̂_p)² Δ̂_max / φ (≤ 1).
     """
-    from .scenes.uniaxial import UniaxialSpec, run_uniaxial  # noqa: PLC0415
     spec = spec or (UniaxialSpec.ci() if quick else UniaxialSpec())
     res = run_uniaxial(spec)
     a = res.analysis()

@@ -13,6 +13,8 @@ branch in the contact loop: the no-op kernel is inlined away by LLVM.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..codegen import load_variant
 from .registry import ContactModel
 
@@ -68,6 +70,5 @@ def pair_body() -> str:
 
 def make_pair_kernel(model: ContactModel):
     """Return the @njit pair kernel for ``model`` (generated module, cached on disk by Numba)."""
-    from pathlib import Path  # noqa: PLC0415
     deps = sorted(Path(__file__).parent.glob("*.py"))
     return load_variant("pair", pair_header(model), _PAIR_BODY, deps).pair

@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.contracts.liggghts_dump import ContractError, DumpFrame, iter_dumps
+from pipeline.contracts.particles import ParticlesWriter
+from pipeline.contracts.throughput import write_throughput
 
 __all__ = ["REQUIRED_COLUMNS", "frame_arrays", "plane_crossings", "throughput_from_frames", "convert_dumps"]
 
@@ -100,8 +102,6 @@ def convert_dumps(dump_pattern, particles_path, *, dt: float, plane_z=None, thro
     Every ``full_every``-th frame goes to group "full"; with ``plane_band`` (m) every frame's particles within
     ``plane_band`` of any plane z_k go to group "plane". Returns the number of frames read.
     """
-    from pipeline.contracts.particles import ParticlesWriter  # lazy: the contract modules are the lead's
-
     if full_every < 1:
         raise ValueError(f"full_every = {full_every}: must be >= 1")
     if plane_band is not None and plane_z is None:
@@ -122,8 +122,6 @@ def convert_dumps(dump_pattern, particles_path, *, dt: float, plane_z=None, thro
     if throughput_path is not None:
         if plane_z is None:
             raise ValueError("throughput_path needs plane_z")
-        from pipeline.contracts.throughput import write_throughput
-
         times, rate, count, ke = throughput_from_frames(iter_dumps(dump_pattern), plane_z, dt, period_z)
         write_throughput(Path(throughput_path), plane_z=np.asarray(plane_z, float), times=times, volume_rate=rate,
                          scene_text=scene_text, extra={"particle_count": count, "kinetic_energy": ke},

@@ -23,14 +23,19 @@ and returns the timings of the ``n_time`` timed steps.
 
 from __future__ import annotations
 
+import json
 import math
+import resource
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from pipeline.contracts.liggghts_dump import read_dump
+
+from .convert import frame_arrays
 from .deck import Deck
-from .runner import run_liggghts
+from .runner import parse_loop_times, run_liggghts
 
 __all__ = ["DenseBed", "dense_bed", "dense_bed_deck", "settle_dense_bed", "settled_state", "timed_bed_deck",
            "run_dense_bed", "TABLE_3_2"]
@@ -130,10 +135,6 @@ def dense_bed_deck(n: int, seed: int = 2026, directory=".", *, bed: DenseBed | N
 
 def settled_state(path) -> dict:
     """Arrays of a settled bed (``settled.dump``): ids, position, velocity, omega, radius, mass (SI)."""
-    from pipeline.contracts.liggghts_dump import read_dump
-
-    from .convert import frame_arrays
-
     return frame_arrays(read_dump(path))
 
 
@@ -148,8 +149,6 @@ def settle_dense_bed(n: int, seed: int = 2026, directory=".", *, timeout: float 
                      **kw) -> Path:
     """Run the settling deck once (np = 1) and return ``directory/settled.dump``; reused when already there for the
     same bed parameters (``bed.json``)."""
-    import json
-
     directory = Path(directory)
     b = dense_bed(n, seed, **kw)
     key = json.dumps({"n": b.n, "seed": b.seed, "dt": b.dt, "n_settle": b.n_settle, "rolling": b.rolling,
@@ -172,14 +171,10 @@ def run_dense_bed(n: int, seed: int = 2026, directory=".", *, np: int = 1, timeo
     Returns µs per particle-step from LIGGGHTS' loop (wall) time, and from the CPU time of the timed process tree
     (all ranks, including reading the data file), with the settling cost when it ran now.
     """
-    import resource
-
     directory = Path(directory)
     bed = dense_bed(n, seed, **kw)
     settled = settle_dense_bed(n, seed, directory / "settle", timeout=timeout, nice=settle_nice, **kw)
     settle_log = (directory / "settle" / "log.liggghts").read_text(errors="replace")
-    from .runner import parse_loop_times
-
     settle_loop = parse_loop_times(settle_log)[0]
     state = settled_state(settled)
     tdir = directory / f"np{np}"

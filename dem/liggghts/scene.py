@@ -35,6 +35,14 @@ from pathlib import Path
 
 import numpy as np
 
+from dem.scenes.b050h import b050h_geometry
+from dem.scenes.prefill import prefill
+from dem.scenes.walls import build_device_walls, part_triangles
+from dem.walls.motion import last_alignment
+from pipeline.contracts.liggghts_dump import iter_dumps
+from pipeline.contracts.particles import ParticlesWriter
+from pipeline.contracts.throughput import write_throughput
+
 from .convert import frame_arrays, plane_crossings
 from .deck import Deck, UnsupportedByLiggghts
 from .mesh import lean_triangles
@@ -91,10 +99,6 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
     "uniform" (``dem.scenes.walls.part_triangles``, every edge ≤ ``resolution``, ``flat_factor`` on flat parts).
     ``skin`` (m): LIGGGHTS' Verlet skin, default the scene's ``dem.skin`` · r_P; not a physical parameter (lists are
     rebuilt when any particle or mesh node has moved half of it)."""
-    from dem.scenes.b050h import b050h_geometry
-    from dem.scenes.walls import part_triangles
-    from dem.walls.motion import last_alignment
-
     _check(scene)
     deck_dir = Path(deck_dir)
     deck_dir.mkdir(parents=True, exist_ok=True)
@@ -132,9 +136,6 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
     rng = np.random.default_rng(scene.seed)
     lm = d.loading
     if lm.mode == "prefill":
-        from dem.scenes.prefill import prefill
-        from dem.scenes.walls import build_device_walls
-
         x, r = prefill(g, build_device_walls(g), sp.radius, sp.polydispersity, rng)
         if len(x) > lm.target_particles:
             keep = np.sort(np.argsort(x[:, 1] + 1e-3 * rng.random(len(x)))[:lm.target_particles])
@@ -217,10 +218,6 @@ def scene_deck(scene, deck_dir, *, resolution: float | None = None, transient_ti
 
 
 def _convert(scene, deck_dir, outdir, plan):
-    from pipeline.contracts.liggghts_dump import iter_dumps
-    from pipeline.contracts.particles import ParticlesWriter
-    from pipeline.contracts.throughput import write_throughput
-
     dt = plan["dt"]
     planes = np.asarray(plan["planes"])
     cg = np.asarray(plan["cg_planes"])

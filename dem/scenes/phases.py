@@ -42,12 +42,17 @@ import os
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from dem.engine import Callback, DemSetup, Particles, Simulation, SimulationError
 from dem.contact import ContactModel
 from dem.materials import DemInputError, Material, MaterialTable
+from dem.walls.motion import last_alignment, theta_omega
 from pipeline import interrupt as _interrupt
+from pipeline.contracts.common import ContractError
+from pipeline.contracts.particles import PartialParticlesWriter
+from pipeline.contracts.throughput import write_throughput
 from pipeline.progress import StageProgress
 
 from .b050h import B050HGeometry, b050h_geometry, inside_device
@@ -67,7 +72,7 @@ def materials_of(scene) -> MaterialTable:
     p, w, c = scene.particles, scene.walls, scene.contacts
     cohesive = scene.effects.dem.cohesion == "elastoplastic"
     if cohesive:  # imported only when asked for: a cohesion-free run never compiles the adhesive law
-        from dem.contact.normal_elastoplastic import CohesiveMaterialTable  # noqa: PLC0415
+        from dem.contact.normal_elastoplastic import CohesiveMaterialTable  # compiles the adhesive law on import
         mt = CohesiveMaterialTable()
     else:
         mt = MaterialTable()
@@ -133,7 +138,7 @@ class B050HRun:
     def _contact(self) -> ContactModel:
         eff = self.scene.effects.dem
         if eff.cohesion == "elastoplastic":
-            import dem.contact.normal_elastoplastic  # noqa: F401,PLC0415  -- registers the "elastoplastic" piece
+            import dem.contact.normal_elastoplastic  # noqa: F401  -- registers the "elastoplastic" piece (see above)
             return ContactModel(normal="elastoplastic", rolling=eff.rolling_friction)
         return ContactModel(rolling=eff.rolling_friction)
 
@@ -157,7 +162,6 @@ class B050HRun:
         if d.threads:
             threads = d.threads
         else:   # all available cores: Numba's thread count (NUMBA_NUM_THREADS, default the CPU count)
-            import numba  # noqa: PLC0415
             threads = int(numba.config.NUMBA_NUM_THREADS) or (os.cpu_count() or 1)
         g = self.geom
         v_max = max(1.0, 2 * abs(g.omega_screw) * g.R_B, 2 * g.omega_roll * g.R)   # m/s, impact speed bound
@@ -202,12 +206,10 @@ class B050HRun:
         return k
 
     def _screw_theta(self, t):
-        from dem.walls.motion import theta_omega  # noqa: PLC0415
         return theta_omega(self.walls.arrays, self.walls.walls_with("screw")[0], t)
 
     def _last_alignment(self, t):
         """Last time <= t when the screw angle θ was a multiple of 2π at the current speed (t itself if ω = 0)."""
-        from dem.walls.motion import last_alignment  # noqa: PLC0415
         return last_alignment(t, *self._screw_theta(t))
 
     def _expected_end(self, t, phase):
@@ -242,10 +244,6 @@ class B050HRun:
             return self._run()
 
     def _run(self) -> dict:
-        from pipeline.contracts.common import ContractError  # noqa: PLC0415
-        from pipeline.contracts.particles import PartialParticlesWriter  # noqa: PLC0415
-        from pipeline.contracts.throughput import write_throughput  # noqa: PLC0415
-
         sc, d, g = self.scene, self.scene.dem, self.geom
         wall0 = time.perf_counter()
         self.outdir.mkdir(parents=True, exist_ok=True)

@@ -23,11 +23,13 @@ Public API: :class:`UniaxialSpec`, :func:`run_uniaxial` → :class:`UniaxialResu
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from numba import njit
 
+import dem.walls as W
 from dem.contact import ContactModel
 from dem.contact import normal_elastoplastic as ep
 from dem.engine import Callback, DemSetup, Particles, Simulation
@@ -201,9 +203,6 @@ def _lattice(spec, rng, n_target):
 
 def run_uniaxial(spec: UniaxialSpec | None = None, progress: bool = False) -> UniaxialResult:
     """Run the test; see the module docstring."""
-    import time  # noqa: PLC0415
-
-    import dem.walls as W  # noqa: PLC0415
     spec = spec or UniaxialSpec()
     spec.validate()
     w0 = time.perf_counter()
@@ -316,10 +315,10 @@ def run_uniaxial(spec: UniaxialSpec | None = None, progress: bool = False) -> Un
 
 def plot_uniaxial(res: UniaxialResult, path=None, ax=None):
     """Pressure against Δ̂ (trace and plateau points); returns the matplotlib figure."""
-    import matplotlib  # noqa: PLC0415
+    import matplotlib  # matplotlib: only for the plot
     if ax is None:
         matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt  # matplotlib
     a = res.analysis()
     if ax is None:
         fig, ax = plt.subplots(figsize=(5, 3.6))

@@ -303,7 +303,7 @@ class WallSet:
     def add_stl(self, path, *, scale=1.0, **kw):
         """Triangle-mesh wall read from an STL file with meshio; ``scale`` converts its units to m
         (e.g. 1e-3 for a file in mm). Other keywords as ``add_mesh``."""
-        import meshio
+        import meshio  # meshio: only for STL files, not with every dem.walls import
 
         if not os.path.isfile(path):
             raise WallInputError(f"add_stl: path = {path!r} does not exist")
@@ -327,7 +327,7 @@ class WallSet:
 
     def to_stl(self, path, resolution, walls=None, binary=True):
         """Write the chosen walls (default all) at t = 0 as one STL file with meshio (m)."""
-        import meshio
+        import meshio  # meshio: only for STL files, not with every dem.walls import
 
         idx = range(len(self)) if walls is None else walls
         V, F, off = [], [], 0

@@ -29,6 +29,9 @@ import tempfile
 import numpy as np
 from numba import njit
 
+from dem.contact import ContactModel
+from dem.engine import Callback, DemSetup, Particles, Simulation
+from dem.materials import Material, MaterialTable
 from pipeline.verification import Case, Catalogue
 
 from .builder import WallSet
@@ -304,10 +307,6 @@ def dynamic_flat_mesh_case(t_end=0.04):
     from sliding to rolling, Hertz-Mindlin with tangential history, gravity) and the same run on the analytic plane;
     measured: max |x_mesh − x_plane| over the trajectory / path length. Identical geometry, so any double contact,
     lost contact or reset of the tangential history at an edge shows up."""
-    from dem.contact import ContactModel  # noqa: PLC0415 (the engine is only needed for this case)
-    from dem.engine import Callback, DemSetup, Particles, Simulation  # noqa: PLC0415
-    from dem.materials import Material, MaterialTable  # noqa: PLC0415
-
     r = 0.0009
     x0 = np.array([[0.002, r - 2e-6, 0.003]])
     v0 = np.array([[0.3, 0.0, 0.25]])
