@@ -201,9 +201,9 @@ def _build_gmsh_model(gmsh, geo: NipGeometry, mp: NipMeshParams):
 def build_nip_mesh(geo: NipGeometry | None = None, mesh_params: NipMeshParams | None = None, comm=None):
     """Generate the mesh with gmsh on rank 0 and distribute it: returns (mesh, facet_tags) of dolfinx."""
     import dolfinx_solver  # noqa: F401  (must precede dolfinx / petsc4py)
-    import gmsh
-    from dolfinx.io import gmsh as dgmsh
-    from mpi4py import MPI
+    import gmsh  # gmsh, dolfinx, mpi4py: the FEM's heavy dependencies, only where a mesh is built
+    from dolfinx.io import gmsh as dgmsh  # dolfinx
+    from mpi4py import MPI  # mpi4py
 
     geo = geo or NipGeometry()
     mp = mesh_params or NipMeshParams()
