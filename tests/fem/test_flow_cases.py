@@ -77,7 +77,9 @@ def test_settings_from_scene_maps_the_b050h_values():
     st = settings_from_scene(sc)
     g = st.geometry
     assert (g.d_roll, g.w_roll, g.gap, g.w_chamber) == (0.10, 0.038, 0.002, 0.06)
-    assert g.z_in == pytest.approx(sc.device.planes.z1) and g.z_gap == pytest.approx(sc.device.planes.z4)
+    assert st.z_cg == pytest.approx(sc.device.planes.z1) and g.z_gap == pytest.approx(sc.device.planes.z4)
+    # the inlet on the rolls at fem.inlet_angle, fed from the CG plane z1
+    assert g.z_in == pytest.approx(g.z_gap - g.radius * np.sin(np.radians(sc.fem.inlet_angle)))
     assert st.flow.omega_roll == pytest.approx(6 * 2 * np.pi / 60)
     assert st.flow.mu_roll == pytest.approx(0.4) and st.flow.rho_in == pytest.approx(0.30)
     assert st.period == pytest.approx(1.25)

@@ -20,7 +20,7 @@ def test_tiny_nip_from_45_degrees_balances_mass():
     g = st.geometry
     geo = replace(g, z_in=g.z_gap - g.radius * math.sin(math.radians(45.0)))
     st = replace(st, geometry=geo, mesh=replace(st.mesh, n_z=8), t_end=3 * st.period, ribbon_density_target=0.65,
-                 fields_every=0, n_x_out=5, n_angle_out=9)
+                 fields_every=0, n_x_out=5, n_angle_out=9, z_cg=None)       # fed on the 45° plane itself
     U = _default_speed(st)
     m = run_settings(st, uniform_inlet(U))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
@@ -43,9 +43,10 @@ def test_full_tiny_nip_balances_mass_with_the_conserving_ceiling():
     from pipeline.scene import load_scene
     st = settings_from_scene(load_scene("scenes/tiny.yaml"))
     assert st.flow.ceiling_mode == "conserve" and st.flow.rho_ceiling == 0.999      # the scene defaults
-    g = st.geometry
+    g = replace(st.geometry, z_in=st.z_cg)               # the whole domain from z1, fed there
     U = 3.69e-5 / float(g.area(g.z_in))
-    st = replace(st, t_end=12 * st.period, t_max=None, fields_every=0, n_x_out=5, n_angle_out=9)
+    st = replace(st, geometry=g, mesh=replace(st.mesh, n_z=max(4, math.ceil((g.z_gap - g.z_in) / 0.004))),
+                 z_cg=None, t_end=12 * st.period, t_max=None, fields_every=0, n_x_out=5, n_angle_out=9)
     m = run_settings(st, uniform_inlet(U))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
     assert abs(qo - qi) / qi < 0.01 and abs(m["mass_storage_rate_last_period"]) < 0.01 * qi
@@ -69,7 +70,7 @@ def test_last_period_budget_closes_while_filling(extra_steps):
     g = st.geometry
     geo = replace(g, z_in=g.z_gap - g.radius * math.sin(math.radians(45.0)))
     st = replace(st, geometry=geo, mesh=replace(st.mesh, n_z=8), t_end=1.5 * st.period + extra_steps * st.flow.dt,
-                 ribbon_density_target=0.65, fields_every=0, n_x_out=5, n_angle_out=9)
+                 ribbon_density_target=0.65, fields_every=0, n_x_out=5, n_angle_out=9, z_cg=None)
     m = run_settings(st, uniform_inlet(_default_speed(st)))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
     stored, clipped = m["mass_storage_rate_last_period"], m["mass_clipped_rate_last_period"]
