@@ -1,4 +1,5 @@
-"""The ``rollcomp`` command line (top floor: the only code besides the Snakefile that knows every stage).
+"""The ``rollcomp`` command line (top floor: with ``pipeline.stages``, which runs one stage, the only code besides
+the Snakefile that knows every stage).
 
     rollcomp check SCENE            validate a scene and print it with every default filled in
     rollcomp dem|cg|fem SCENE       run one stage; outputs in results/<scene name>/<stage>/
