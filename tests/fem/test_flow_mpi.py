@@ -52,6 +52,8 @@ def test_two_ranks_match_one(tmp_path):
     assert meta["resumed_from_t_s"] == pytest.approx(2 * 1.25 / 24, rel=1e-9) and meta["mpi_ranks"] == 2
     for other in (2, "resumed"):
         for k in out[1].files:
+            if k == "cpu_s":        # the march's CPU time: a timing, not a result
+                continue
             a, b = out[1][k], out[other][k]
             scale = max(float(np.max(np.abs(a))), 1e-300)
             assert np.max(np.abs(a - b)) <= 1e-7 * scale, (other, k)    # Newton tolerance level (measured 8e-10)
