@@ -61,11 +61,15 @@ def _base(quick: bool, **flow_kw):
 
 
 def _uniform_run(quick: bool):
-    """Uniform inlet, frictionless seals, marched to a steady state (shared by three cases)."""
+    """Uniform inlet, frictionless seals, marched to a steady state (shared by three cases).
+
+    Backward Euler: with BDF2 at T_S/24 the Q2 quick mesh loses the width symmetry within 3 s (rolls' torques
+    ±20 %, spread 1.7 % at 3.25 s, measured; Q1, or Q2 at T_S/48, stay symmetric to 0.2 %), the Q2 asymmetry of
+    docs/fem-flow.md "Known limits" that Euler's damping keeps down."""
     key = ("uniform", quick)
     if key not in _CACHE:
         from fem.stage import _default_speed, run_settings, uniform_inlet
-        st = _base(quick, mu_seal=0.0)
+        st = _base(quick, mu_seal=0.0, time_scheme="euler")
         st = replace(st, t_end=3.25 if quick else 8.0, record_from=0.0)
         U = _default_speed(st)
         m = run_settings(st, uniform_inlet(U))

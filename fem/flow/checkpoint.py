@@ -1,12 +1,14 @@
 """Checkpoint/restart of the nip flow: the state (t, velocity u, relative density ρ) and the series recorded so far,
 in one ``.npz`` written atomically (temporary file, then ``os.replace``; no pickle: ``allow_pickle=False``).
 
-The state is the whole state of the staggered scheme: a step needs only u and ρ (the DPC coefficients are functions
-of ρ, the lagged friction pressure is taken from u, the inlet is set from t), so a resumed run repeats the
-uninterrupted one.  Dof values are stored with their coordinates, not their numbers, so a run can resume on another
-number of MPI ranks: each rank finds its dofs among the stored points (they must coincide to 1e-9 of the domain
-size).  A fingerprint of everything that changes the solution except the end time guards against resuming another
-problem: such a checkpoint is set aside with a message (:func:`matches`); one that cannot be read is an error.
+The state is the whole state of the staggered scheme: a step needs u and ρ (the DPC coefficients are functions of ρ,
+the lagged friction pressure is taken from u, the inlet is set from t) and the BDF2 history (ρ_{n−1}, u_{n−1}, the
+previous step h_prev and the BDF2 term of the mass record, fem/flow/time_scheme.py), so a resumed run repeats the
+uninterrupted one; a checkpoint without the history (``h_prev`` null) resumes with one backward-Euler step.  Dof
+values are stored with their coordinates, not their numbers, so a run can resume on another number of MPI ranks:
+each rank finds its dofs among the stored points (they must coincide to 1e-9 of the domain size).  A fingerprint of
+everything that changes the solution except the end time guards against resuming another problem: such a checkpoint
+is set aside with a message (:func:`matches`); one that cannot be read is an error.
 """
 from __future__ import annotations
 
@@ -44,15 +46,18 @@ def write_checkpoint(path, flow, series: dict, meta: dict) -> None:
     from .march import RECORDED
     ux, uv = _gather(flow.u)
     rx, rv = _gather(flow.rho)
+    _, upv = _gather(flow.u_nm1)
+    _, rpv = _gather(flow.rho_nm1)
     if flow.comm.rank != 0:
         return
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    data = {"u_xyz": ux, "u": uv, "rho_xyz": rx, "rho": rv}
+    data = {"u_xyz": ux, "u": uv, "rho_xyz": rx, "rho": rv, "u_prev": upv, "rho_prev": rpv}
     keys = [k for k in RECORDED if k in series]
     for k in keys:
         data["series_" + k] = np.asarray(series[k], float)
-    m = dict(meta, format=FORMAT, t=float(flow.t), series_keys=keys, messages=list(series.get("messages", [])))
+    m = dict(meta, format=FORMAT, t=float(flow.t), series_keys=keys, messages=list(series.get("messages", [])),
+             h_prev=flow.h_prev, mass_history=float(flow.mass_history))
     data["meta"] = np.array(json.dumps(m, default=float))
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
     with open(tmp, "wb") as fh:
@@ -71,6 +76,9 @@ def read_checkpoint(path) -> dict:
             if fmt != FORMAT:
                 raise FEMCheckpointError(f"checkpoint {path}: format {fmt!r}, expected {FORMAT!r}")
             out = {k: np.array(z[k], float) for k in ("u_xyz", "u", "rho_xyz", "rho")}
+            for k in ("u_prev", "rho_prev"):            # the BDF2 history (absent: resume with an Euler step)
+                if k in z.files:
+                    out[k] = np.array(z[k], float)
             out["series"] = {k: list(np.array(z["series_" + k], float)) for k in meta["series_keys"]}
     except FEMCheckpointError:
         raise
@@ -79,7 +87,9 @@ def read_checkpoint(path) -> dict:
     n = {len(v) for v in out["series"].values()}
     if len(n) > 1:
         raise FEMCheckpointError(f"checkpoint {path}: the recorded series have different lengths {sorted(n)}")
-    for a, b in (("u_xyz", "u"), ("rho_xyz", "rho")):
+    for a, b in (("u_xyz", "u"), ("rho_xyz", "rho"), ("u_xyz", "u_prev"), ("rho_xyz", "rho_prev")):
+        if b not in out:
+            continue
         if out[a].ndim != 2 or out[a].shape[1] != 3 or len(out[a]) != len(out[b]) or not np.all(np.isfinite(out[b])):
             raise FEMCheckpointError(f"checkpoint {path}: {b} has shape {out[b].shape} against {out[a].shape} "
                                      f"coordinates, or non-finite values")
@@ -93,7 +103,7 @@ def matches(ck: dict, fingerprint: str) -> bool:
     return ck["meta"].get("fingerprint") == fingerprint
 
 
-def _place(func, xyz, values, what: str):
+def _place(func, xyz, values, what: str, target=None):
     from scipy.spatial import cKDTree
     V = func.function_space
     bs = V.dofmap.index_map_bs
@@ -105,13 +115,20 @@ def _place(func, xyz, values, what: str):
     if bad or values.shape[1] != bs:
         raise FEMCheckpointError(f"checkpoint: {bad} {what} dofs of this mesh are not among the stored points "
                                  f"(or {values.shape[1]} components stored against {bs}): another mesh")
-    func.x.array[:] = values[i].reshape(-1)
+    (func if target is None else target).x.array[:] = values[i].reshape(-1)
 
 
 def restore(flow, ck: dict) -> None:
-    """Put the checkpoint's state into ``flow`` (time, u, ρ, DPC coefficients, the regularisation at its target);
-    the next ``flow.step`` continues the checkpointed run."""
+    """Put the checkpoint's state into ``flow`` (time, u, ρ, DPC coefficients, the regularisation at its target,
+    the BDF2 history where stored); the next ``flow.step`` continues the checkpointed run."""
     _place(flow.u, ck["u_xyz"], ck["u"], "velocity")
     _place(flow.rho, ck["rho_xyz"], ck["rho"], "density")
     flow.t = float(ck["meta"]["t"])
     flow.resume_state()
+    h_prev = ck["meta"].get("h_prev")
+    if h_prev is not None and "u_prev" in ck and "rho_prev" in ck:
+        _place(flow.u, ck["u_xyz"], ck["u_prev"], "velocity", target=flow.u_nm1)
+        _place(flow.rho, ck["rho_xyz"], ck["rho_prev"], "density", target=flow.rho_nm1)
+        flow.set_history(None, None, h_prev, ck["meta"].get("mass_history", 0.0))
+    else:
+        flow.set_history(None, None, None, ck["meta"].get("mass_history", 0.0))

@@ -65,6 +65,7 @@ class FlowSettings:
     outlet: str = "ribbon_speed"     # or "traction_free"
     inlet_components: str = "all"    # "axial": only u_z prescribed on the inlet (u_x, u_y free)
     ceiling_mode: str = "conserve"   # the mass above rho_ceiling moves to the neighbours (ceiling.py), or "clip"
+    time_scheme: str = "bdf2"        # density march: variable-step BDF2 (time_scheme.py), or "euler" (backward Euler)
 
     def __post_init__(self):
         for name, (lo, hi, what) in _RANGES.items():
@@ -87,5 +88,8 @@ class FlowSettings:
         if self.ceiling_mode not in ("conserve", "clip"):
             raise FlowSettingsError(f"FlowSettings.ceiling_mode = {self.ceiling_mode!r}: allowed 'conserve' (the mass "
                                     "above rho_ceiling moves to the neighbouring nodes), 'clip' (it is removed)")
+        if self.time_scheme not in ("bdf2", "euler"):
+            raise FlowSettingsError(f"FlowSettings.time_scheme = {self.time_scheme!r}: allowed 'bdf2' (variable-step "
+                                    "BDF2 for the density, second order), 'euler' (backward Euler, first order)")
         if self.linear_solver not in ("mumps", "gamg"):
             raise FlowSettingsError(f"FlowSettings.linear_solver = {self.linear_solver!r}: allowed 'mumps', 'gamg'")

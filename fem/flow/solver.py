@@ -13,10 +13,14 @@ of a wall removed on the inlet edge nodes); either way the field is rescaled so 
 callable's own ∫ u_z dA over the inlet section, from a mesh-independent quadrature, ``inlet_quadrature``;
 outlet (minimum gap): u_z = ω_R R, u_y = 0, u_x traction free ("ribbon_speed", default) or traction free.
 
-Mass (backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
-    ∫ [(ρ − ρ_n)/Δt w − ρ u·∇w] dx + ∫_out ρ u·n w ds + ∫_in ρ_in u·n w ds
-        + ∫ τ (u·∇w) [(ρ − ρ_n)/Δt + ∇·(ρu)] dx = 0      (inflow ρ = ρ_in imposed weakly, upwind),
-τ = ((2/Δt)² + (2|u|/h)²)^(-1/2).  The mass above ρ_ceiling then moves to the neighbouring nodes (ceiling.py,
+Mass (BDF2 or backward Euler, SUPG, conservative form integrated by parts so that the walls carry no mass flux):
+    ∫ [δρ w − ρ u*·∇w] dx + ∫_out ρ u*·n w ds + ∫_in ρ_in u*·n w ds
+        + ∫ τ (u*·∇w) [δρ + ∇·(ρu*)] dx = 0      (inflow ρ = ρ_in imposed weakly, upwind),
+δρ = (a0 ρ + a1 ρ_n + a2 ρ_{n−1})/Δt (time_scheme.py: variable-step BDF2, ``time_scheme="bdf2"``; a0 = 1, a1 = −1,
+a2 = 0 for backward Euler, the first step and a step without history), u* = u_n the lagged velocity (with
+``NipFlow.extrapolate_velocity`` under BDF2 u* = u_n + ω (u_n − u_{n−1}), ω = Δt/Δt_prev, extrapolated to the new
+time: off, it is unstable at T_S/24 on the quick verification mesh),
+τ = ((2/Δt)² + (2|u*|/h)²)^(-1/2).  The mass above ρ_ceiling then moves to the neighbouring nodes (ceiling.py,
 ``ceiling_mode="conserve"``, reported), and what is still outside [ρ_floor, ρ_ceiling] is clipped (counted and
 reported, with the mass the clip removes: the clip is the only mass sink of the discrete scheme,
 d/dt∫ρ = in − out − clipped).
@@ -33,6 +37,7 @@ import numpy as np
 from .dpc_params import DPCTable, dpc_nodal
 from .settings import FlowSettings
 from .stress import stress_ufl
+from .time_scheme import EULER, bdf2_coefficients, extrapolation_factor
 
 __all__ = ["NipFlow", "inlet_quadrature", "FlowSolverError", "InletOverfeedError", "StepReport"]
 
@@ -154,12 +159,23 @@ class NipFlow:
         self.rho_n = dolfinx.fem.Function(Q)
         self.rho.x.array[:] = s.rho_in
         self.rho_n.x.array[:] = s.rho_in
+        # BDF2 history (time_scheme.py): ρ_{n−1}, u_{n−1} (post-ceiling values of the accepted steps), the previous
+        # accepted step h_prev (None: no history, the next step is backward Euler), the velocity u* the density is
+        # advected with, and the BDF2 term of the mass record (see _advance_history)
+        self.rho_nm1 = dolfinx.fem.Function(Q)
+        self.rho_nm1.x.array[:] = s.rho_in
+        self.u_nm1 = dolfinx.fem.Function(V)
+        self.u_adv = dolfinx.fem.Function(V, name="advecting_velocity")
+        self.h_prev = None
+        self.mass_history = 0.0
+        self._first_step = False      # the first step after initialise (its start state is not recorded)
         self.coef = {k: dolfinx.fem.Function(Q, name=k) for k in ("Pa", "A", "A_t", "B")}
         self._update_coefficients()
         self.rate0 = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.rate0_start_rel * self.rate_ref))
         self.c_v = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.cv_rel / self.rate_ref))
         self.v0 = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.v0_rel * self.v_roll))
         self.dt_c = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.dt))
+        self.bdf_c = [dolfinx.fem.Constant(mesh, PETSc.ScalarType(a)) for a in EULER]   # a0, a1, a2
 
         x = ufl.SpatialCoordinate(mesh)
         self.x_ufl = x
@@ -283,21 +299,25 @@ class NipFlow:
         if s.linear_solver == "gamg":
             self._set_near_nullspace()
 
-        # density: backward Euler + SUPG (see module docstring)
+        # density: BDF2 (or backward Euler) + SUPG (see module docstring), advected with u* = u_adv
         rt, w = ufl.TrialFunction(Q), ufl.TestFunction(Q)
         nvec_ = ufl.FacetNormal(mesh)
-        umag = ufl.sqrt(ufl.dot(u, u) + 1e-30)
+        ua = self.u_adv
+        a0, a1, a2 = self.bdf_c
+        umag = ufl.sqrt(ufl.dot(ua, ua) + 1e-30)
         tau = 1.0 / ufl.sqrt((2.0 / self.dt_c) ** 2 + (2.0 * umag / h) ** 2)
-        wt = w + tau * ufl.dot(u, ufl.grad(w))
+        wt = w + tau * ufl.dot(ua, ufl.grad(w))
         # conservative weak form integrated by parts: the walls carry no mass flux by construction (their discrete
         # u·n, from the penalty and the faceted geometry, is not allowed to leak mass); inlet/outlet fluxes explicit
         # inflow flux imposed weakly (upwind: ρ = ρ_in on the inlet), so the discrete mass balance is exact:
         # d/dt ∫ρ = ∫_in ρ_in |u·n| − ∫_out ρ u·n (a strong Dirichlet ρ = ρ_in made the inflow depend on the first
         # element layer: 5 % mass imbalance on the quick mesh)
         self.rho_in_c = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.rho_in))
-        a = (rt / self.dt_c * w - rt * ufl.dot(u, ufl.grad(w))) * dx + rt * ufl.dot(u, nvec_) * w * ds(T["outlet"])
-        a += tau * ufl.dot(u, ufl.grad(w)) * (rt / self.dt_c + ufl.div(rt * u)) * dx
-        L = self.rho_n / self.dt_c * wt * dx - self.rho_in_c * ufl.dot(u, nvec_) * w * ds(T["inlet"])
+        a = (a0 * rt / self.dt_c * w - rt * ufl.dot(ua, ufl.grad(w))) * dx
+        a += rt * ufl.dot(ua, nvec_) * w * ds(T["outlet"])
+        a += tau * ufl.dot(ua, ufl.grad(w)) * (a0 * rt / self.dt_c + ufl.div(rt * ua)) * dx
+        L = (-(a1 * self.rho_n + a2 * self.rho_nm1) / self.dt_c * wt * dx
+             - self.rho_in_c * ufl.dot(ua, nvec_) * w * ds(T["inlet"]))
         self.rho_problem = dolfinx.fem.petsc.LinearProblem(
             a, L, u=self.rho, bcs=[], petsc_options_prefix=self._prefix + "rho_",
             petsc_options={"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
@@ -325,6 +345,10 @@ class NipFlow:
         self.t = 0.0
         self.started = False
         self.reports: list[StepReport] = []
+        #: advect ρ with the extrapolated u* under BDF2 (second order in the (ρ, u) coupling).  Off: at T_S/24 on
+        #: the quick verification domain the extrapolated scheme is unstable (the gap density runs away, uniform
+        #: inlet too; stable at T_S/48), so ρ is advected with the lagged u_n (docs/fem-flow.md "Time")
+        self.extrapolate_velocity = False
 
     # ------------------------------------------------------------------ helpers
     def _set_near_nullspace(self):
@@ -442,10 +466,70 @@ class NipFlow:
                 "inlet_nodal_flux_ratio": nodal / q if q else float("nan")}
 
     def diagnostics(self) -> dict:
+        """Inlet and outlet mass rates at the current state, and ``mass_total`` = ∫ρ dx + ``mass_history``: the
+        stored mass whose step change the scheme balances exactly against in − out − clipped (under BDF2 the
+        balance of a step holds for a0 ΔM − a2 ΔM_prev, see :meth:`_advance_history`; 0 under Euler)."""
         q_in = -self._assemble(self._form_flux["inlet"])
         q_out = self._assemble(self._form_flux["outlet"])
+        m = self._assemble(self._form_mass)
         return {"mass_in": q_in, "mass_out": q_out, "mass_leak": self._assemble(self._form_leak),
-                "mass_total": self._assemble(self._form_mass)}
+                "mass_total": m + self.mass_history, "mass_density_integral": m}
+
+    # ------------------------------------------------------------------ time scheme
+    def reset_history(self):
+        """Forget the BDF2 history: the next step is backward Euler (the start, a resume without history)."""
+        self.h_prev = None
+        self.rho_nm1.x.array[:] = self.rho.x.array
+        self.u_nm1.x.array[:] = self.u.x.array
+
+    def set_history(self, rho_prev, u_prev, h_prev, mass_history: float = 0.0):
+        """Install a stored BDF2 history (checkpoint.py): ρ_{n−1}, u_{n−1} (local dof arrays with ghosts, or
+        None to keep the present ones), the step h_prev that led to the present state (None: no history) and the
+        BDF2 term of the mass record."""
+        if rho_prev is not None:
+            self.rho_nm1.x.array[:] = rho_prev
+            self.rho_nm1.x.scatter_forward()
+        if u_prev is not None:
+            self.u_nm1.x.array[:] = u_prev
+            self.u_nm1.x.scatter_forward()
+        self.h_prev = None if h_prev is None or not h_prev > 0 else float(h_prev)
+        self.mass_history = float(mass_history)
+
+    def _coefficients(self, h: float) -> tuple[tuple[float, float, float], float]:
+        """(a0, a1, a2) and the velocity extrapolation factor of a step of length h from the present history."""
+        if self.s.time_scheme != "bdf2":
+            return EULER, 0.0
+        om = extrapolation_factor(h, self.h_prev) if self.extrapolate_velocity else 0.0
+        return bdf2_coefficients(h, self.h_prev), om
+
+    def _lumped_mass(self, arr) -> float:
+        n_own = self.Q.dofmap.index_map.size_local
+        return float(np.dot(self._m_lump, arr[:n_own]))
+
+    def _advance_history(self, h: float, coef, dm_clip: float, rho_save: np.ndarray, u_prev: np.ndarray):
+        """After an accepted step of length h from (ρ_n = ``rho_save``, u_n = ``u_prev``) to the present state.
+
+        The mass identity of the step (w = 1 in the density form; the SUPG term vanishes) is
+        a0 (ΔM + C) − a2 ΔM_prev = h (in − out), ΔM = M_{n+1} − M_n and ΔM_prev = M_n − M_{n−1} of the post-ceiling
+        masses M = ∫ρ dx, C the clipped mass.  The record's stored mass is M + E with E accumulating
+        (a0 − 1)(ΔM + C) − a2 ΔM_prev, so that its change per step is h (in − out) − C as under backward Euler
+        (where E = 0).  The first (Euler) step of a run sets E = ½ (ΔM + C), what the next step at ω = 1 takes
+        back, so that E = ½ (ΔM + C) (+ ½ the clipped mass so far) at a constant step and vanishes in a steady state
+        (else the start's ½ ΔM stayed in the record: −1.3 % of ∫ρ on the quick mesh); the state before that first
+        step is never recorded, so no recorded budget sees it."""
+        a0, _, a2 = coef
+        if self.s.time_scheme == "bdf2":
+            loc = np.array([self._lumped_mass(self.rho.x.array), self._lumped_mass(rho_save),
+                            self._lumped_mass(self.rho_nm1.x.array)])
+            m_new, m_n, m_nm1 = self.comm.allreduce(loc)
+            dm_prev = (m_n - m_nm1) if self.h_prev is not None else 0.0
+            if self._first_step:
+                a0, a2 = 1.5, 0.0
+            self.mass_history += (a0 - 1.0) * (m_new - m_n + dm_clip) - a2 * dm_prev
+        self._first_step = False
+        self.rho_nm1.x.array[:] = rho_save
+        self.u_nm1.x.array[:] = u_prev
+        self.h_prev = h
 
     # ------------------------------------------------------------------ solves
     def _newton(self) -> int:
@@ -511,21 +595,31 @@ class NipFlow:
                 if its < 0:
                     raise FlowSolverError(f"initial velocity solve failed at v0 = {v:.3g} m/s: "
                                           f"{_SNES_REASONS.get(its, its)}; try a larger v0_rel")
+        self.reset_history()
+        self.mass_history = 0.0
+        self._first_step = True
         self.started = True
 
     def resume_state(self):
         """After u, ρ and t were set from a checkpoint: the DPC coefficients from ρ and the regularisation at the
-        values ``initialise`` ends with (ε̇_0 and v_0 at their targets), so that the next step continues the run."""
+        values ``initialise`` ends with (ε̇_0 and v_0 at their targets), so that the next step continues the run.
+        The BDF2 history is cleared (the next step is backward Euler) unless :meth:`set_history` installs the
+        stored one afterwards (checkpoint.restore does)."""
         self.u.x.scatter_forward()
         self.rho.x.scatter_forward()
         self._update_coefficients()
         self.rate0.value = self.rate0_target
         self.v0.value = self.s.v0_rel * self.v_roll
         self._set_inlet(self.t)
+        self.reset_history()
+        self.mass_history = 0.0
         self.started = True
 
     def step(self, dt: float | None = None) -> StepReport:
-        """Advance ρ (and u) from t to t + dt, halving dt on Newton failure (up to max_cuts times)."""
+        """Advance ρ (and u) from t to t + dt, halving dt on Newton failure (up to max_cuts times).
+
+        Each accepted sub-step moves the BDF2 history on (ρ_{n−1}, u_{n−1}, h_prev = its length); a failed one
+        leaves it as it was, so the retried half step takes ω = h/2 over the last accepted step."""
         import dolfinx
         if not self.started:
             self.initialise(self.t)
@@ -542,8 +636,15 @@ class NipFlow:
         while done < dt * (1 - 1e-12):
             h = min(h, t_end - (self.t))
             self.dt_c.value = h
+            coef, om = self._coefficients(h)
+            for c, v in zip(self.bdf_c, coef):
+                c.value = v
+            ua = self.u_adv.x.array
+            ua[:] = self.u.x.array
+            if om:
+                ua += om * (self.u.x.array - self.u_nm1.x.array)
             self.rho_n.x.array[:] = self.rho.x.array
-            # density with the current velocity, then the velocity with the new density
+            # density with the current (or extrapolated) velocity, then the velocity with the new density
             self.rho_problem.solve()
             self.rho.x.scatter_forward()
             r = self.rho.x.array
@@ -577,8 +678,10 @@ class NipFlow:
             passes_total += k
             lo += self.comm.allreduce(nl)
             hi += self.comm.allreduce(nh)
-            m_clip += self.comm.allreduce(dm_clip)
+            dm_clip = self.comm.allreduce(dm_clip)
+            m_clip += dm_clip
             m_moved += dm_moved
+            self._advance_history(h, coef, dm_clip, self.rho_n.x.array, u_save)
             self.t += h
             done += h
             u_save = self.u.x.array.copy()
