@@ -441,6 +441,10 @@ class FemSettings(_Model):
     ribbon_density_target: float = F(0.6, unit="-", doc="Ribbon density that the default uniform inlet speed aims "
                                                         "at (mass balance).", ge=0.05, le=0.99)
     steps_per_period: int = F(24, doc="FEM time steps per screw period.", ge=1, le=10000)
+    time_scheme: Literal["bdf2", "euler"] = F(
+        "bdf2", doc="Time scheme of the density transport: `bdf2` — variable-step BDF2 (second order: carries the "
+                    "screw's T_S-periodic signal to the gap), `euler` — backward Euler (damps it ~0.44 per period "
+                    "of travel at T_S/24; docs/fem-flow.md).")
     n_periods: float = F(4.0, unit="T_S", doc="Simulated screw periods (transient + periodic state); with "
                                               "`max_periods`, the least.", gt=0, le=1000)
     max_periods: float | None = F(None, unit="T_S", doc="March on past `n_periods` until the periodic state (two "
