@@ -17,7 +17,7 @@ from pipeline.verification import Case, Catalogue
 __all__ = ["run_cases", "CATALOGUE", "case_mass_balance_steady", "case_uniform_inlet_width_symmetry",
            "case_mesh_convergence_peak_pressure", "case_die_compaction_density_curve",
            "case_johanson_peak_pressure_ratio", "case_inlet_period_in_nip",
-           "case_mass_balance_periodic", "case_mass_balance_tiny_nip"]
+           "case_mass_balance_periodic", "case_mass_balance_tiny_nip", "case_inlet_signal_survival"]
 
 _CACHE: dict = {}
 
@@ -37,6 +37,8 @@ CATALOGUE = Catalogue(__name__, [
            "(sine fit)") for t in ("density_A", "density_B", "pressure_A", "pressure_B")],
     Case("mass_balance_periodic", "outlet_mass_rate_period_mean", 0.01, _MASS + ", periodic inlet"),
     Case("mass_balance_tiny_nip", "outlet_mass_rate_last_period", 0.01, _MASS + ", the tiny nip cut at 45 deg"),
+    Case("inlet_signal_survival", "gap_density_amplitude", 0.10, "first harmonic of the gap density of a periodic "
+         "inlet, default scheme (BDF2) at T_S/24 against the same case at T_S/96 (quick) or T_S/192 (full)"),
 ])
 
 
@@ -560,6 +562,121 @@ def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dic
                   "quick": quick})
 
 
+#: steps per screw period of the signal-survival reference (quick, full)
+SIGNAL_REFERENCE_STEPS = (96, 192)
+
+
+def _uniform_sine_inlet(speed: float, amplitude: float, period: float):
+    """Inlet u_z = speed (1 + amplitude sin(2π t/T_S)), uniform over the section (the width-uniform screw signal)."""
+    def f(points, t):
+        p = np.asarray(points, float)
+        out = np.zeros((len(p), 3))
+        out[:, 2] = speed * (1.0 + amplitude * math.sin(2 * math.pi * t / period))
+        return out
+    return f
+
+
+def _harmonic(t, y, period):
+    """Amplitude and phase of the first harmonic at the known period: least squares y ≈ a + b t + c sin + d cos."""
+    t = np.asarray(t, float)
+    A = np.column_stack([np.ones_like(t), t - t.mean(), np.sin(2 * np.pi * t / period),
+                         np.cos(2 * np.pi * t / period)])
+    c, *_ = np.linalg.lstsq(A, np.asarray(y, float), rcond=None)
+    return float(np.hypot(c[2], c[3])), float(np.arctan2(c[3], c[2])), float(c[0])
+
+
+def _signal_run(quick: bool, scheme: str, steps: int) -> dict:
+    """The periodic-inlet run of :func:`case_inlet_signal_survival` with one time scheme and step; cached.
+
+    The quick domain (the last 2 cm, 6 × 2 × 3), and for the full variant the same domain on a mesh refined by 2 in
+    the profile: the full verification domain (from z1, 12 × 3 × 6, Q1) does not settle in 8 periods with this inlet
+    (stored mass ±10–20 % of a period's inflow per period, gap mean density 0.50–0.69 between the runs, measured)."""
+    import time
+    key = ("signal", quick, scheme, steps)
+    if key not in _CACHE:
+        from fem.stage import _default_speed, run_settings
+        st = _base(True, mu_seal=0.4, degree_u=1, time_scheme=scheme)
+        if not quick:
+            st = replace(st, mesh=replace(st.mesh, n_z=2 * st.mesh.n_z, n_y=2 * st.mesh.n_y))
+        T = st.period
+        n_per = 4 if quick else 5       # the gap amplitude settles to 1 % within 3 periods (quick mesh)
+        st = replace(st, flow=replace(st.flow, dt=T / steps), t_end=n_per * T + 1e-9, record_from=(n_per - 2) * T,
+                     fields_every=0, n_x_out=5, n_angle_out=13)
+        U = _default_speed(st)
+        amp = 0.2
+        c0 = time.process_time()
+        m = run_settings(st, _uniform_sine_inlet(U, amp, T))
+        cpu = time.process_time() - c0
+        s = m["_series"]
+        t = s["times"]
+        last = t > t[-1] - T * (1 + 1e-9) + 1e-12
+        rho_gap = np.mean(s["density_gap"], axis=1)               # over the width, mid-plane y = 0
+        a, ph, mean = _harmonic(t[last], rho_gap[last], T)
+        # transit time inlet -> gap along the centre line, mean velocity of the last period
+        g = st.geometry
+        th = np.asarray(s["roll_angle"])
+        uz = np.mean(s["velocity_z_mid"][last], axis=0)[:, s["velocity_z_mid"].shape[2] // 2]
+        z = g.z_gap - g.radius * np.sin(th)
+        order = np.argsort(z)
+        transit = float(np.trapezoid(1.0 / uz[order], z[order])) + (float(z.min()) - g.z_in) / max(float(uz[-1]),
+                                                                                                   1e-12)
+        rg = s["density_gap"][last]                                  # (steps, x) on a grid symmetric in x
+        asym = float(np.max(np.max(np.abs(rg - rg[:, ::-1]), axis=1) / np.mean(rg, axis=1)))
+        _CACHE[key] = {"st": st, "metrics": m, "amplitude": a, "phase_rad": ph, "mean": mean, "cpu_s": cpu,
+                       "inlet_amplitude": amp, "inlet_speed_m_s": U, "transit_s": transit, "width_asymmetry": asym}
+    return _CACHE[key]
+
+
+def case_inlet_signal_survival(quick: bool = False) -> dict:
+    """A width-uniform periodic inlet u_z = U (1 + 0.2 sin(2πt/T_S)) (Q1, μ = 0.4, the quick domain; full: its
+    mesh refined by 2, :func:`_signal_run`): the first harmonic of the gap density (width mean on the mid-plane,
+    fit at T_S over the last period with a linear trend) with the default scheme (BDF2) at T_S/24 against the same
+    case at T_S/96 (quick) or T_S/192 (full), within 10 %.  Backward Euler at T_S/24 is run alongside.  Recorded
+    per scheme: the amplitude ratio to the reference, the same ratio per screw period of travel
+    ((A/A_ref)^(T_S/t_transit), t_transit = ∫dz/u_z on the centre line) and the damping |amplification|^24 a scheme
+    applies to a pure oscillation over one period (time_scheme.oscillation_amplification: 0.451 Euler, 0.976 BDF2).
+
+    The density is advected with the lagged velocity u_n (the extrapolated u* is unstable at T_S/24 here,
+    fem/flow/solver.py), which leaves a first-order error in the (ρ, u) coupling; and the SUPG τ contains 2/Δt, so
+    the reference is the same scheme at a finer step, not a step-independent limit (the full variant reports its
+    T_S/96 value too).  Measured: quick, BDF2 0.735 and Euler 0.486 of the T_S/96 amplitude 0.117 (13 s CPU);
+    full, BDF2 1.13 and Euler 0.77 of the T_S/192 amplitude 0.107, T_S/96 1.04 (140 s CPU): at T_S/24 the refined
+    mesh is near the staggered step's stability edge (gap mean density 0.60 BDF2, 0.62 Euler against 0.59, Euler's
+    width asymmetry 2 %).  At a step-independent τ (frozen at its T_S/24 value) the lag alone is first order
+    (BDF2 0.087, 0.102, 0.110, 0.113 at T_S/24 ... T_S/192) and the extrapolated u* second order (0.1169, 0.1164
+    at T_S/48, T_S/96)."""
+    from fem.flow.time_scheme import oscillation_amplification
+    n_ref = SIGNAL_REFERENCE_STEPS[0 if quick else 1]
+    runs = {"bdf2": _signal_run(quick, "bdf2", 24), "euler": _signal_run(quick, "euler", 24),
+            "reference": _signal_run(quick, "bdf2", n_ref)}
+    if not quick:
+        runs["bdf2_96"] = _signal_run(quick, "bdf2", 96)
+    ref = runs["reference"]
+    T = ref["st"].period
+    par = {"inlet_amplitude": ref["inlet_amplitude"], "inlet_speed_m_s": ref["inlet_speed_m_s"],
+           "period_s": T, "reference_steps_per_period": n_ref, "velocity_degree": 1,
+           "mesh_nz_ny_nx": [ref["st"].mesh.n_z, ref["st"].mesh.n_y, ref["st"].mesh.n_x],
+           "transit_time_s": ref["transit_s"], "transit_over_period": ref["transit_s"] / T,
+           "quick": quick, "n_periods": round(ref["st"].t_end / T),
+           "advecting_velocity": "u_n (lagged)"}
+    for name, r in runs.items():
+        ratio = r["amplitude"] / ref["amplitude"]
+        par[f"{name}_amplitude"] = r["amplitude"]
+        par[f"{name}_mean_gap_density"] = r["mean"]
+        par[f"{name}_phase_rad"] = r["phase_rad"]
+        par[f"{name}_cpu_s"] = r["cpu_s"]
+        par[f"{name}_step_cuts"] = r["metrics"]["step_cuts"]
+        par[f"{name}_gap_density_width_asymmetry_max"] = r["width_asymmetry"]   # max |ρ(x) − ρ(−x)| / mean
+        if name in ("bdf2", "euler", "bdf2_96"):
+            par[f"{name}_amplitude_over_reference"] = ratio
+            par[f"{name}_damping_per_period_measured"] = ratio ** (T / r["transit_s"]) if ratio > 0 else 0.0
+    for name in ("bdf2", "euler"):
+        par[f"{name}_damping_per_period_theory_T24"] = oscillation_amplification(24, name)
+    par["cpu_s_total"] = float(sum(r["cpu_s"] for r in runs.values()))
+    return _case("inlet_signal_survival", "gap_density_amplitude", "1 (relative density)", ref["amplitude"],
+                 runs["bdf2"]["amplitude"], 0.10, par)
+
+
 def run_cases(quick: bool = False) -> list[dict]:
     cases = [case_die_compaction_density_curve(quick), case_mass_balance_steady(quick),
              case_uniform_inlet_width_symmetry(quick)]
@@ -568,4 +685,5 @@ def run_cases(quick: bool = False) -> list[dict]:
     cases += case_inlet_period_in_nip(quick)
     cases.append(case_mass_balance_periodic(quick))
     cases.append(case_mass_balance_tiny_nip(quick))
+    cases.append(case_inlet_signal_survival(quick))
     return cases
