@@ -46,6 +46,7 @@ SCENE_KEYS = {
     "ceiling_mode": "fem.ceiling_mode", "period": "device.screw.omega_rpm", "t_end": "fem.n_periods",
     "t_max": "fem.max_periods", "periodic_tol": "fem.periodic_tolerance",
     "periodic_map_tol": "fem.periodic_map_tolerance", "z_cg": "device.planes.z1", "time_scheme": "fem.time_scheme",
+    "extrapolate_velocity": "fem.velocity_extrapolation",
     "ribbon_density_target": "fem.ribbon_density_target", "trace_offset": "fem.trace_offset", "alpha": "fem.alpha",
     "uniform_velocity": "fem.uniform_inlet_velocity", "d_roll": "device.rolls.diameter", "w_roll": "device.rolls.width",
     "gap": "device.rolls.gap_fem", "w_chamber": "device.chamber.width", "z_in": "device.planes.z1",
@@ -223,7 +224,8 @@ def _settings_from_scene(scene) -> FEMSettings:
                         rho_in=fs.inlet_density, rate0_rel=r0, rate0_start_rel=1.0, dt=period / fs.steps_per_period,
                         cv_rel=fs.viscosity_rel, v0_rel=fs.friction_smoothing_rel, degree_u=int(fs.velocity_degree),
                         outlet=fs.outlet, inlet_components=fs.inlet_components,
-                        rho_ceiling=fs.density_ceiling, ceiling_mode=fs.ceiling_mode, time_scheme=fs.time_scheme)
+                        rho_ceiling=fs.density_ceiling, ceiling_mode=fs.ceiling_mode, time_scheme=fs.time_scheme,
+                        extrapolate_velocity=fs.velocity_extrapolation)
     t_max = None if fs.max_periods is None else max(fs.max_periods, fs.n_periods) * period
     return FEMSettings(geometry=geo, mesh=mp, flow=flow, period=period, t_end=fs.n_periods * period, t_max=t_max,
                        periodic_tol=fs.periodic_tolerance,

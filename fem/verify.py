@@ -38,7 +38,8 @@ CATALOGUE = Catalogue(__name__, [
     Case("mass_balance_periodic", "outlet_mass_rate_period_mean", 0.01, _MASS + ", periodic inlet"),
     Case("mass_balance_tiny_nip", "outlet_mass_rate_last_period", 0.01, _MASS + ", the tiny nip cut at 45 deg"),
     Case("inlet_signal_survival", "gap_density_amplitude", 0.10, "first harmonic of the gap density of a periodic "
-         "inlet, default scheme (BDF2) at T_S/24 against the same case at T_S/96 (quick) or T_S/192 (full)"),
+         "inlet, the scenes' scheme (BDF2 with the extrapolated u*, T_S/48) against the same at T_S/96 (quick) or "
+         "T_S/192 (full)"),
 ])
 
 
@@ -585,17 +586,17 @@ def _harmonic(t, y, period):
     return float(np.hypot(c[2], c[3])), float(np.arctan2(c[3], c[2])), float(c[0])
 
 
-def _signal_run(quick: bool, scheme: str, steps: int) -> dict:
+def _signal_run(quick: bool, scheme: str, steps: int, extrapolate: bool = False) -> dict:
     """The periodic-inlet run of :func:`case_inlet_signal_survival` with one time scheme and step; cached.
 
     The quick domain (the last 2 cm, 6 × 2 × 3), and for the full variant the same domain on a mesh refined by 2 in
     the profile: the full verification domain (from z1, 12 × 3 × 6, Q1) does not settle in 8 periods with this inlet
     (stored mass ±10–20 % of a period's inflow per period, gap mean density 0.50–0.69 between the runs, measured)."""
     import time
-    key = ("signal", quick, scheme, steps)
+    key = ("signal", quick, scheme, steps, extrapolate)
     if key not in _CACHE:
         from fem.stage import _default_speed, run_settings
-        st = _base(True, mu_seal=0.4, degree_u=1, time_scheme=scheme)
+        st = _base(True, mu_seal=0.4, degree_u=1, time_scheme=scheme, extrapolate_velocity=extrapolate)
         if not quick:
             st = replace(st, mesh=replace(st.mesh, n_z=2 * st.mesh.n_z, n_y=2 * st.mesh.n_y))
         T = st.period
@@ -627,38 +628,33 @@ def _signal_run(quick: bool, scheme: str, steps: int) -> dict:
     return _CACHE[key]
 
 
+SIGNAL_SCHEME = ("bdf2", 48, True)      # the scenes' density step: BDF2 advected with the extrapolated u*, T_S/48
+
+
 def case_inlet_signal_survival(quick: bool = False) -> dict:
     """A width-uniform periodic inlet u_z = U (1 + 0.2 sin(2πt/T_S)) (Q1, μ = 0.4, the quick domain; full: its
     mesh refined by 2, :func:`_signal_run`): the first harmonic of the gap density (width mean on the mid-plane,
-    fit at T_S over the last period with a linear trend) with the default scheme (BDF2) at T_S/24 against the same
-    case at T_S/96 (quick) or T_S/192 (full), within 10 %.  Backward Euler at T_S/24 is run alongside.  Recorded
-    per scheme: the amplitude ratio to the reference, the same ratio per screw period of travel
-    ((A/A_ref)^(T_S/t_transit), t_transit = ∫dz/u_z on the centre line) and the damping |amplification|^24 a scheme
-    applies to a pure oscillation over one period (time_scheme.oscillation_amplification: 0.451 Euler, 0.976 BDF2).
-
-    The density is advected with the lagged velocity u_n (the extrapolated u* is unstable at T_S/24 here,
-    fem/flow/solver.py), which leaves a first-order error in the (ρ, u) coupling; and the SUPG τ contains 2/Δt, so
-    the reference is the same scheme at a finer step, not a step-independent limit (the full variant reports its
-    T_S/96 value too).  Measured: quick, BDF2 0.735 and Euler 0.486 of the T_S/96 amplitude 0.117 (13 s CPU);
-    full, BDF2 1.13 and Euler 0.77 of the T_S/192 amplitude 0.107, T_S/96 1.04 (140 s CPU): at T_S/24 the refined
-    mesh is near the staggered step's stability edge (gap mean density 0.60 BDF2, 0.62 Euler against 0.59, Euler's
-    width asymmetry 2 %).  At a step-independent τ (frozen at its T_S/24 value) the lag alone is first order
-    (BDF2 0.087, 0.102, 0.110, 0.113 at T_S/24 ... T_S/192) and the extrapolated u* second order (0.1169, 0.1164
-    at T_S/48, T_S/96)."""
+    fit at T_S over the last period with a linear trend) with the scenes' scheme (``SIGNAL_SCHEME``: BDF2 with the
+    extrapolated advecting velocity u* at T_S/48) against the same scheme at T_S/96 (quick) or T_S/192 (full),
+    within 10 %.  Alongside, at T_S/24: BDF2 with the lagged u_n (u* is unstable there) and backward Euler.
+    Recorded per run: the amplitude ratio to the reference, the same ratio per screw period of travel
+    ((A/A_ref)^(T_S/t_transit), t_transit = ∫dz/u_z on the centre line), and the damping |amplification|^N a scheme
+    applies to a pure oscillation over one period of N steps (time_scheme.oscillation_amplification).  The SUPG τ
+    contains 2/Δt, so the reference is the same scheme at a finer step, not a step-independent limit."""
     from fem.flow.time_scheme import oscillation_amplification
     n_ref = SIGNAL_REFERENCE_STEPS[0 if quick else 1]
-    runs = {"bdf2": _signal_run(quick, "bdf2", 24), "euler": _signal_run(quick, "euler", 24),
-            "reference": _signal_run(quick, "bdf2", n_ref)}
-    if not quick:
-        runs["bdf2_96"] = _signal_run(quick, "bdf2", 96)
+    scheme, steps, extrapolate = SIGNAL_SCHEME
+    runs = {"chosen": _signal_run(quick, scheme, steps, extrapolate),
+            "bdf2": _signal_run(quick, "bdf2", 24), "euler": _signal_run(quick, "euler", 24),
+            "reference": _signal_run(quick, scheme, n_ref, extrapolate)}
     ref = runs["reference"]
     T = ref["st"].period
     par = {"inlet_amplitude": ref["inlet_amplitude"], "inlet_speed_m_s": ref["inlet_speed_m_s"],
-           "period_s": T, "reference_steps_per_period": n_ref, "velocity_degree": 1,
+           "period_s": T, "chosen_scheme": f"{scheme}, T_S/{steps}, " + ("u*" if extrapolate else "u_n"),
+           "reference_steps_per_period": n_ref, "velocity_degree": 1,
            "mesh_nz_ny_nx": [ref["st"].mesh.n_z, ref["st"].mesh.n_y, ref["st"].mesh.n_x],
            "transit_time_s": ref["transit_s"], "transit_over_period": ref["transit_s"] / T,
-           "quick": quick, "n_periods": round(ref["st"].t_end / T),
-           "advecting_velocity": "u_n (lagged)"}
+           "quick": quick, "n_periods": round(ref["st"].t_end / T)}
     for name, r in runs.items():
         ratio = r["amplitude"] / ref["amplitude"]
         par[f"{name}_amplitude"] = r["amplitude"]
@@ -667,14 +663,14 @@ def case_inlet_signal_survival(quick: bool = False) -> dict:
         par[f"{name}_cpu_s"] = r["cpu_s"]
         par[f"{name}_step_cuts"] = r["metrics"]["step_cuts"]
         par[f"{name}_gap_density_width_asymmetry_max"] = r["width_asymmetry"]   # max |ρ(x) − ρ(−x)| / mean
-        if name in ("bdf2", "euler", "bdf2_96"):
+        if name != "reference":
             par[f"{name}_amplitude_over_reference"] = ratio
             par[f"{name}_damping_per_period_measured"] = ratio ** (T / r["transit_s"]) if ratio > 0 else 0.0
-    for name in ("bdf2", "euler"):
-        par[f"{name}_damping_per_period_theory_T24"] = oscillation_amplification(24, name)
+    for name, n in (("bdf2", 24), ("euler", 24), ("chosen", steps)):
+        par[f"{name}_damping_per_period_theory"] = oscillation_amplification(n, "euler" if name == "euler" else "bdf2")
     par["cpu_s_total"] = float(sum(r["cpu_s"] for r in runs.values()))
     return _case("inlet_signal_survival", "gap_density_amplitude", "1 (relative density)", ref["amplitude"],
-                 runs["bdf2"]["amplitude"], 0.10, par)
+                 runs["chosen"]["amplitude"], 0.10, par)
 
 
 def run_cases(quick: bool = False) -> list[dict]:

@@ -442,9 +442,14 @@ class FemSettings(_Model):
                                                         "at (mass balance).", ge=0.05, le=0.99)
     steps_per_period: int = F(24, doc="FEM time steps per screw period.", ge=1, le=10000)
     time_scheme: Literal["bdf2", "euler"] = F(
-        "bdf2", doc="Time scheme of the density transport: `bdf2` — variable-step BDF2 (second order: carries the "
-                    "screw's T_S-periodic signal to the gap), `euler` — backward Euler (damps it ~0.44 per period "
-                    "of travel at T_S/24; docs/fem-flow.md).")
+        "bdf2", doc="Time scheme of the density transport: `bdf2` — variable-step BDF2 (second order in time; with "
+                    "`velocity_extrapolation` also in the coupling), `euler` — backward Euler (damps a T_S-periodic "
+                    "signal ~0.45 per period at T_S/24; docs/fem-flow.md).")
+    velocity_extrapolation: bool = F(False, doc="With `time_scheme: bdf2`, advect the density with the velocity "
+                                               "extrapolated to the new time, u* = u_n + ω (u_n − u_{n−1}) (second "
+                                               "order in the (ρ, u) coupling; without it the lagged u_n leaves the "
+                                               "gap amplitude of a periodic inlet 27 % low at T_S/24). Unstable at "
+                                               "T_S/24: use it with `steps_per_period` >= 48.")
     n_periods: float = F(4.0, unit="T_S", doc="Simulated screw periods (transient + periodic state); with "
                                               "`max_periods`, the least.", gt=0, le=1000)
     max_periods: float | None = F(None, unit="T_S", doc="March on past `n_periods` until the periodic state (two "

@@ -80,6 +80,7 @@ fem:
   seal_friction: 0.4
   alpha: 0.01
   steps_per_period: 124     # one FEM step per CG phase snapshot, as the thesis' 124 time matrices
+  velocity_extrapolation: true   # second order in the (ρ, u) coupling (stable from T_S/48)
   n_periods: 3.0
   max_periods: 12.0        # then on to the periodic state: two consecutive settled periods
   inlet_angle: 35.0        # the FEM starts on the rolls upstream of the nip; the z1 CG field is carried to it

@@ -51,7 +51,8 @@ cg:
 fem:
   mesh: {size: 0.004, refinement: 0.5}
   inlet_angle: 35.0     # FEM inlet on the rolls, upstream of the nip; the z1 CG field is carried to it (fem-flow.md)
-  steps_per_period: 24
+  steps_per_period: 48          # with the extrapolated velocity: the screw's signal reaches the gap (verify fem)
+  velocity_extrapolation: true
   n_periods: 3.0
   max_periods: 8.0      # then on to the periodic state: two consecutive settled periods (reached after ~5)
   noise_band: true      # 4 more FEM runs on the CG's jackknife inlets: the DEM-noise band of fig. 3.15 (~1 min)

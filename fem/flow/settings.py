@@ -65,6 +65,7 @@ class FlowSettings:
     outlet: str = "ribbon_speed"     # or "traction_free"
     inlet_components: str = "all"    # "axial": only u_z prescribed on the inlet (u_x, u_y free)
     ceiling_mode: str = "conserve"   # the mass above rho_ceiling moves to the neighbours (ceiling.py), or "clip"
+    extrapolate_velocity: bool = False   # BDF2: advect ρ with u* = u_n + ω (u_n − u_{n−1}) (stable from T_S/48)
     time_scheme: str = "bdf2"        # density march: variable-step BDF2 (time_scheme.py), or "euler" (backward Euler)
 
     def __post_init__(self):

@@ -348,7 +348,7 @@ class NipFlow:
         #: advect ρ with the extrapolated u* under BDF2 (second order in the (ρ, u) coupling).  Off: at T_S/24 on
         #: the quick verification domain the extrapolated scheme is unstable (the gap density runs away, uniform
         #: inlet too; stable at T_S/48), so ρ is advected with the lagged u_n (docs/fem-flow.md "Time")
-        self.extrapolate_velocity = False
+        self.extrapolate_velocity = bool(s.extrapolate_velocity) and s.time_scheme == "bdf2"
 
     # ------------------------------------------------------------------ helpers
     def _set_near_nullspace(self):

@@ -142,4 +142,6 @@ def test_bdf2_carries_the_inlet_signal_nearer_the_fine_step_reference(signal_cas
     assert err_bdf2 < 0.6 * err_euler, p
     assert p["bdf2_step_cuts"] == 0 and p["euler_step_cuts"] == 0
     assert p["bdf2_gap_density_width_asymmetry_max"] < 0.01         # Q1 under BDF2 keeps the width symmetry
-    assert p["euler_damping_per_period_theory_T24"] == pytest.approx(0.4514, abs=1e-4)
+    assert p["euler_damping_per_period_theory"] == pytest.approx(0.4514, abs=1e-4)
+    # the scenes' scheme (BDF2 with the extrapolated u*, T_S/48) is within the case's 10 % of its T_S/96 value
+    assert abs(p["chosen_amplitude"] - ref) < 0.10 * ref and p["chosen_step_cuts"] == 0
