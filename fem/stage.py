@@ -915,17 +915,13 @@ def _dem_inlet_rate(path, st: FEMSettings, particle_density: float, n: int = 41,
     an n × n grid, n_t phases).  The FEM carries ρ_in ∫ v_z dA with ρ_in = 0.30 (thesis 3.2.4), so the two differ by
     the CG solid fraction over ρ_in (docs/notes/2026-12-fem-flow-history.md, "Inlet density and mass flow")."""
     from coarse_grain.keys import InletInterpolator
+    from fem.flow.feed_transport import section_grid
     from pipeline.contracts.inlet_fields import read_inlet_fields
     interp = InletInterpolator(read_inlet_fields(path), outside="clamp")
-    g = st.geometry
-    h = float(g.half_height(feed_plane(st)))
-    xs = (np.arange(n) + 0.5) / n * g.w_roll - 0.5 * g.w_roll
-    ys = (np.arange(n) + 0.5) / n * 2 * h - h
-    X, Y = np.meshgrid(xs, ys, indexing="xy")
-    pts = np.column_stack([X.ravel(), Y.ravel()])
-    dA = g.w_roll * 2 * h / (n * n)
+    pts, dA, times = section_grid(st.geometry, feed_plane(st), n, interp.period, n_t)
+    pts = pts[:, :2]
     dem, vol = [], []
-    for t in (np.arange(n_t) + 0.5) / n_t * interp.period:
+    for t in times:
         vz = interp.velocity(pts, t)[:, 2]
         phi = interp.mass_density(pts, t) / particle_density
         dem.append(float(np.sum(phi * vz) * dA))

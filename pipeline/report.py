@@ -67,16 +67,14 @@ def nip_state_lines(metrics: dict) -> list[str]:
         out.append(f"The FEM inlet is the CG plane (z = {100 * ip['z_in_m']:.2f} cm, roll angle "
                    f"{ip['roll_angle_deg']:.1f}°), as in the thesis.")
     r = fem.get("fem_over_dem_inlet_mass_rate")
-    if isinstance(r, (int, float)) and abs(r - 1.0) < 1e-9:
-        out.append(f"The FEM is fed the CG velocity at the DEM's flux-weighted solid fraction "
-                   f"{fem.get('dem_inlet_solid_fraction_flux_weighted', 0):.2f} (fem.inlet_density_source: cg): "
-                   f"the DEM's mass rate; the mass-balance ribbon density of this feed is "
+    if isinstance(r, (int, float)):
+        phi = fem.get("dem_inlet_solid_fraction_flux_weighted", 0)
+        fed = (f"at the DEM's flux-weighted solid fraction {phi:.2f} (fem.inlet_density_source: cg): the DEM's mass "
+               f"rate" if abs(r - 1.0) < 1e-9 else
+               f"at the thesis' inlet density ρ_in (its tapped density), not the DEM's solid fraction (flux-weighted "
+               f"{phi:.2f} at z1): it takes in {r:.2f} of the DEM's mass rate")
+        out.append(f"The FEM is fed the CG velocity {fed}; the mass-balance ribbon density of this feed is "
                    f"{fem.get('ribbon_density_estimate', float('nan')):.3f}.")
-    elif isinstance(r, (int, float)):
-        out.append(f"The FEM is fed the CG velocity at the thesis' inlet density ρ_in (its tapped density), not the "
-                   f"DEM's solid fraction (flux-weighted {fem.get('dem_inlet_solid_fraction_flux_weighted', 0):.2f} "
-                   f"at z1): it takes in {r:.2f} of the DEM's mass rate; the mass-balance ribbon density of this "
-                   f"feed is {fem.get('ribbon_density_estimate', float('nan')):.3f}.")
     fn = fem.get("feed_needs")
     if fn:
         out.append(f"For a ribbon density of {fn['ribbon_density_target']:.2f} this feed (at ρ_in = "

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FeedTransport", "carried_inlet", "section_rate"]
+__all__ = ["FeedTransport", "carried_inlet", "section_grid", "section_rate"]
 
 
 @dataclass(frozen=True)
@@ -37,18 +37,21 @@ class FeedTransport:
                 "volume_rate_m3_s": self.volume_rate}
 
 
-def section_rate(inlet, geo, z: float, period: float, n: int = 41, n_t: int = 24) -> float:
-    """Time-mean ∫ u_z dA of ``inlet(points (k, 3), t)`` over the section |x| ≤ w_R/2, |y| ≤ h(z) [m³/s]
-    (midpoint rule on an n × n grid, n_t phases of ``period``)."""
+def section_grid(geo, z: float, n: int = 41, period: float = 1.0, n_t: int = 24):
+    """The midpoint rule over the section |x| ≤ w_R/2, |y| ≤ h(z) and one period: points (n², 3), the area of
+    each cell [m²] and the n_t phase times [s]."""
     h = float(geo.half_height(z))
     xs = ((np.arange(n) + 0.5) / n - 0.5) * geo.w_roll
     ys = ((np.arange(n) + 0.5) / n - 0.5) * 2 * h
     X, Y = np.meshgrid(xs, ys, indexing="xy")
     pts = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, z)])
-    dA = geo.w_roll * 2 * h / (n * n)
-    rates = [float(np.sum(np.asarray(inlet(pts, t), float)[:, 2]) * dA)
-             for t in (np.arange(n_t) + 0.5) / n_t * period]
-    return float(np.mean(rates))
+    return pts, geo.w_roll * 2 * h / (n * n), (np.arange(n_t) + 0.5) / n_t * period
+
+
+def section_rate(inlet, geo, z: float, period: float, n: int = 41, n_t: int = 24) -> float:
+    """Time-mean ∫ u_z dA of ``inlet(points (k, 3), t)`` over the section at z [m³/s] (:func:`section_grid`)."""
+    pts, dA, times = section_grid(geo, z, n, period, n_t)
+    return float(np.mean([np.sum(np.asarray(inlet(pts, t), float)[:, 2]) * dA for t in times]))
 
 
 def carried_inlet(inlet, geo, z_cg: float, period: float):

@@ -12,20 +12,10 @@ recorded, and the outputs that matter are compared with the finest rung (the ref
 Errors are relative: |q − q_ref| / |q_ref| for scalars; for fields the L2 norm of the difference over the grid
 divided by the L2 norm of the reference field (both where the reference is valid).
 
-Noise floor of the DEM outputs (a DEM rung-to-rung difference below it says nothing about the knob):
-
-- *period split*: the base run's N_g gathering periods averaged one at a time (``inlet_vz``: the phase-resolved
-  field; ``inlet_vz_mean``: its time mean over the phases, the steady part). For independent periods with
-  scatter σ, two N-period means differ by √2 σ/√N, and two single periods by √2 σ, so the floor of an N-period
-  comparison is  floor = mean_{i<j} ‖f_i − f_j‖ / (√N ‖f_ref‖)  (fields, N = cg.n_periods), and
-  floor = √2 s(q_k) / (√N_g |q̄|) for the throughput (s the sample standard deviation of the per-period means);
-  with N_g = 2 this rests on one pair and is itself uncertain by a factor of order 2;
-- *seed*: the base scene rerun with another seed (another packing, the same physics): the ladder
-  "realisation (seed)", whose error is the floor of an independent realisation, transient included.
-
-DEM rows whose error is below the larger available floor of their output get the status ``below noise``. Results go to
-``results/<scene>/study/accuracy_cost.csv`` with one log-log plot per stage; ``docs/notes/2026-12-accuracy-cost-tables.md`` is written
-from the CSV by :func:`write_markdown`.
+The noise floor of the DEM outputs (period split and seed) is ``noise.py``'s; DEM rows whose error is below the
+larger available floor of their output get the status ``below noise``. Results go to
+``results/<scene>/study/accuracy_cost.csv`` with one log-log plot per stage;
+``docs/notes/2026-12-accuracy-cost-tables.md`` is written from the CSV by :func:`write_markdown`.
 
 Modules: ``ladders`` (rungs per knob), ``errors`` (a rung's outputs against the reference), ``noise`` (the floors),
 ``timing`` (CPU, wall, load), ``run`` (the rung folders, :func:`run_study`), ``table`` (the CSV), ``plots``,
