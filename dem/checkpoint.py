@@ -9,11 +9,12 @@ A caller's own state (a scene runner's phase, monitors, series) rides in the sam
 from __future__ import annotations
 
 import json
-import os
 import zipfile
 from pathlib import Path
 
 import numpy as np
+
+from pipeline.atomic import atomic_path
 
 from .materials import DemInputError
 
@@ -41,10 +42,8 @@ def write_checkpoint(sim, path, extra: dict | None = None) -> None:
     data["meta"] = np.array(json.dumps(meta, default=float))
     for k, a in (extra or {}).items():
         data["extra_" + k] = np.asarray(a)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    with open(tmp, "wb") as fh:
-        np.savez(fh, **data)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        np.savez(tmp, **data)
 
 
 def read_extra(path) -> dict:

@@ -5,11 +5,11 @@ VTU (VTK XML UnstructuredGrid, ASCII for portability, one vertex cell per partic
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from pipeline.atomic import write_text
 from pipeline.contracts.particles import ParticlesWriter
 
 __all__ = ["write_vtu", "ParticlesOutput", "SnapshotCallback"]
@@ -48,9 +48,7 @@ def write_vtu(path, position, radius, ids=None, velocity=None, omega=None, mater
             "      <Cells>\n" + _arr("connectivity", np.arange(n), 1, "Int64")
             + _arr("offsets", np.arange(1, n + 1), 1, "Int64") + _arr("types", np.ones(n, np.int64), 1, "UInt8")
             + "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n")
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    write_text(path, text)
 
 
 class ParticlesOutput:

@@ -8,11 +8,11 @@ Each VTU holds one vertex per particle, base64 binary inline, with point data ``
 from __future__ import annotations
 
 import base64
-import os
 from pathlib import Path
 
 import numpy as np
 
+from .atomic import write_text
 from .contracts.particles import read_particles
 
 __all__ = ["write_vtu", "particles_to_paraview"]
@@ -31,12 +31,6 @@ def _data_array(name: str, a: np.ndarray) -> str:
             f'format="binary">{body}</DataArray>\n')
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def write_vtu(path, position, point_data: dict, time: float | None = None) -> Path:
     """Particles as a VTU file (vertex cells, base64 binary), written atomically."""
     path = Path(path)
@@ -51,7 +45,7 @@ def write_vtu(path, position, point_data: dict, time: float | None = None) -> Pa
             "<Cells>\n" + _data_array("connectivity", np.arange(n, dtype=np.int64))
             + _data_array("offsets", np.arange(1, n + 1, dtype=np.int64))
             + _data_array("types", np.ones(n, np.uint8)) + "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")
-    _atomic_write(path, text)
+    write_text(path, text)
     return path
 
 
@@ -74,6 +68,6 @@ def particles_to_paraview(particles_h5, outdir, group: str = "full") -> Path | N
                                                      "mass": s["mass"]}, time=t)
             entries.append(f'<DataSet timestep="{t:.12g}" part="0" file="{name}"/>')
     pvd = outdir / "particles.pvd"
-    _atomic_write(pvd, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="1.0">\n<Collection>\n'
+    write_text(pvd, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="1.0">\n<Collection>\n'
                   + "\n".join(entries) + "\n</Collection>\n</VTKFile>\n")
     return pvd

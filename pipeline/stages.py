@@ -6,11 +6,11 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import json
-import os
 import sys
 import time
 from pathlib import Path
 
+from .atomic import write_json
 from .interrupt import Interrupted, check, pending
 from .paraview import particles_to_paraview
 
@@ -48,13 +48,6 @@ def log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _write_json(path: Path, obj) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(obj, indent=2, default=float) + "\n")
-    os.replace(tmp, path)
-
-
 def _stat_id(path: Path):
     """(inode, mtime_ns, size) of ``path``, or None if absent: a file replaced or rewritten gets another."""
     try:
@@ -80,7 +73,7 @@ def _stage_stopped(stage: str, out: Path, exc: BaseException, metrics_before):
         exc = Interrupted(signum, f"during the {stage} stage",
                           f"a rerun resumes from its checkpoint ({ck})" if ck.exists() else "a rerun starts it again")
     if _stat_id(out / "metrics.json") in (None, metrics_before):
-        _write_json(out / "metrics.json", {"status": status, "error": str(exc) or type(exc).__name__,
+        write_json(out / "metrics.json", {"status": status, "error": str(exc) or type(exc).__name__,
                                            "stage": stage})
     return exc
 
@@ -119,7 +112,7 @@ def run_stage(stage: str, scene, root: Path, **kw) -> dict:
             written = json.loads((out / "metrics.json").read_text())
         except (OSError, ValueError):
             written = {}
-    _write_json(out / "metrics.json", {**(written if isinstance(written, dict) else {}),
+    write_json(out / "metrics.json", {**(written if isinstance(written, dict) else {}),
                                        **{k: v for k, v in metrics.items() if not k.startswith("_")}})
     if stage == "dem" and (out / "particles.h5").exists():   # the particles for ParaView: dem/paraview/particles.pvd
         particles_to_paraview(out / "particles.h5", out / "paraview")

@@ -3,13 +3,13 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
 from pathlib import Path
 from typing import Iterator
 
 import h5py
 import numpy as np
 
+from ..atomic import atomic_path
 from ..provenance import git_commit, package_version, utc_now
 
 __all__ = ["ContractError", "atomic_h5", "open_contract", "write_provenance", "read_provenance",
@@ -18,10 +18,6 @@ __all__ = ["ContractError", "atomic_h5", "open_contract", "write_provenance", "r
 
 class ContractError(ValueError):
     """A file does not satisfy its contract (wrong format or version, truncated, missing data)."""
-
-
-def _tmp_path(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
 
 
 def partial_path(path) -> Path:
@@ -52,24 +48,12 @@ def atomic_h5(path, fmt: str | None = None, version: int | None = None, scene_te
     If the block raises, the temporary file is removed and ``path`` is left untouched. When ``fmt`` is given the
     provenance attributes are written at the start and ``end_time``/``complete`` at the end.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp_path(path)
-    f = h5py.File(tmp, "w")
-    try:
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
         if fmt is not None:
             write_provenance(f, fmt, int(version or 1), scene_text, attrs)
         yield f
         f.attrs["end_time"] = utc_now()
         f.attrs["complete"] = True
-        f.close()
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(Exception):
-            f.close()
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
 
 
 def write_provenance(h5: h5py.File, fmt: str, version: int, scene_text: str = "",

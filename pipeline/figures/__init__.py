@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..atomic import atomic_path, write_json
 from .caveats import FIGURE_KEYS, SELF_NOTED, append_note_png, figure_note
 
 __all__ = ["FIGURES", "CONVEYOR_FIGURES", "REGISTRY", "Figure", "figures_for", "make_all", "make_one", "caption",
@@ -118,16 +118,10 @@ def make_one(name: str, scene, root: Path) -> Path:
     if func is None:
         raise LookupError(f"its drawing function {fig.func} is not built yet")
     out = root / "figures" / f"{name}.png"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.stem}.tmp-{os.getpid()}.png")
-    try:
+    with atomic_path(out) as tmp:
         func(scene, root, tmp)
         if name in FIGURE_KEYS and not fig.func.startswith(SELF_NOTED):   # what the scene cannot reproduce
             append_note_png(tmp, figure_note(scene, name, root, width=10_000))
-        os.replace(tmp, out)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return out
 
 
@@ -165,7 +159,5 @@ def write_index(scene, root: Path, not_made: dict | None = None) -> dict:
     why = {**old, **(not_made or {})}
     index = {"scene": scene.name, "fidelity": scene.fidelity, "made": made,
              "not_made": {n: w for n, w in why.items() if n not in made}}
-    tmp = fdir / f".index.json.tmp-{os.getpid()}"
-    tmp.write_text(json.dumps(index, indent=2) + "\n")
-    os.replace(tmp, idx_path)
+    write_json(idx_path, index)
     return index

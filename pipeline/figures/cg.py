@@ -9,7 +9,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
@@ -23,29 +22,16 @@ from pipeline.contracts.inlet_fields import read_inlet_fields
 from pipeline.contracts.nip import read_nip
 
 from . import caption as _figure_caption
-from .caveats import add_note
 from .caveats import figure_note as _note
+from .save import save_png
 
 __all__ = ["plot_outlet_slice", "plot_phase_vz", "plot_cylindrical_profiles", "plot_plane_vx",
            "plot_inlet_transfer", "plot_inlet_harmonic", "fig3_7", "fig3_8", "fig3_9", "fig3_10", "fig3_11",
            "inlet_harmonic"]
 
 CM = 100.0
+DPI = 130
 PLANE_COLOURS = ("tab:blue", "tab:red", "gold")
-
-
-def _save(fig: Figure, out, note: str = "") -> Path:
-    """Save at 130 dpi; ``note`` (what the scene cannot reproduce, :mod:`pipeline.figures.caveats`) goes under the
-    axes."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    FigureCanvasAgg(fig)
-    if note:
-        add_note(fig, note)
-        fig.savefig(out, dpi=130, format="png", bbox_inches="tight", pad_inches=0.1)
-    else:
-        fig.savefig(out, dpi=130, format="png")
-    return out
 
 
 def _masked(a, mask):
@@ -108,7 +94,7 @@ def plot_outlet_slice(out, *, particle_position, particle_velocity, particle_rad
     if caption:
         fig.suptitle(caption, fontsize=9)
     fig.tight_layout()
-    return _save(fig, out, note)
+    return save_png(fig, out, DPI, note)
 
 
 def plot_phase_vz(out, *, x, y, phase_times, velocity, mask, period, fractions=(0.0, 1 / 3, 2 / 3), caption="",
@@ -127,7 +113,7 @@ def plot_phase_vz(out, *, x, y, phase_times, velocity, mask, period, fractions=(
     if caption:
         fig.suptitle(caption, fontsize=9)
     fig.tight_layout()
-    return _save(fig, out, note)
+    return save_png(fig, out, DPI, note)
 
 
 def plot_cylindrical_profiles(out, *, z, v_r, v_phi, v_z, valid=None, planes=(), plane_names=("z0", "z1", "z2"),
@@ -147,7 +133,7 @@ def plot_cylindrical_profiles(out, *, z, v_r, v_phi, v_z, valid=None, planes=(),
     ax.legend(fontsize=8)
     ax.set_title(caption or "time-averaged cylindrical components", fontsize=9)
     fig.tight_layout()
-    return _save(fig, out, note)
+    return save_png(fig, out, DPI, note)
 
 
 def _harmonic_curve(coef, cov, t, omega, t_origin, dof):
@@ -202,7 +188,7 @@ def plot_plane_vx(out, *, times, velocity, planes_z, signal=None, plane_names=("
                   f"(block jackknife)")
     ax.set_title(caption + "\n" + title if caption else title, fontsize=9)
     fig.tight_layout()
-    return _save(fig, out, note)
+    return save_png(fig, out, DPI, note)
 
 
 def plot_inlet_harmonic(out, *, x, y, harmonic, mask, component=2, caption="", note=""):
@@ -238,7 +224,7 @@ def plot_inlet_harmonic(out, *, x, y, harmonic, mask, component=2, caption="", n
     if caption:
         fig.suptitle(caption, fontsize=9)
     fig.tight_layout()
-    return _save(fig, out, note)
+    return save_png(fig, out, DPI, note)
 
 
 def plot_inlet_transfer(out, fields, points, t=0.0, caption="", note=""):
@@ -270,7 +256,7 @@ def plot_inlet_transfer(out, fields, points, t=0.0, caption="", note=""):
     if caption:
         fig.suptitle(caption, fontsize=9)
     fig.tight_layout()
-    return _save(fig, out, note)
+    return save_png(fig, out, DPI, note)
 
 
 # -- registry wrappers: draw(scene, root, out) ------------------------------------------------------------

@@ -11,30 +11,24 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from pipeline.atomic import write_json, write_text
+
+from .save import save_png
 
 __all__ = ["plot_throughput", "plot_throughput_per_omega", "plot_levels", "plot_level_ratio", "plot_velocities",
            "plot_efficiency", "plot_throughput_friction", "plot_efficiency_friction", "make_figures", "main",
            "throughput_se", "table_markdown", "fig2_4", "fig2_5", "fig2_6", "fig2_7", "fig2_8", "fig2_9", "fig2_10", "fig2_14"]
 
 CM3 = 1e6
+DPI = 120
 MARKERS = "osD^v<>ph*"
 SHAFT_COLOURS = {0.0075: "tab:red", 0.0095: "black", 0.0115: "tab:blue"}
-
-
-def _save(fig: Figure, out) -> Path:
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    FigureCanvasAgg(fig)
-    fig.savefig(out, dpi=120, format="png")
-    return out
 
 
 def _colour(rs):
@@ -99,7 +93,7 @@ def plot_throughput(points, out, *, R_S=None, mu_pc=0.25, caption=""):
     ax.set_title(f"mean volume throughput, $R_S$ = {R_S * 100:g} cm, $\\mu_{{PC}}$ = {mu_pc:g}\n{caption}",
                  fontsize=9)
     ax.legend(fontsize=8)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_throughput_per_omega(points, out, *, mu_pc=0.25, caption=""):
@@ -123,7 +117,7 @@ def plot_throughput_per_omega(points, out, *, mu_pc=0.25, caption=""):
     ax.set_ylabel(r"$\langle\dot V\rangle/\omega$ [cm$^3$/rad]")
     ax.set_title(f"throughput per screw speed (collapse over ω)\n{caption}", fontsize=9)
     ax.legend(fontsize=6, ncol=2)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_levels(points, out, *, mu_pc=0.25, by="R_S", caption=""):
@@ -144,7 +138,7 @@ def plot_levels(points, out, *, mu_pc=0.25, by="R_S", caption=""):
     ax.set_ylabel(r"particle level $h/R_C$ [-]")
     ax.set_title(f"left (lifting side) and right particle levels\n{caption}", fontsize=9)
     ax.legend(fontsize=6, ncol=2)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_level_ratio(points, out, *, mu_pc=0.25, caption=""):
@@ -164,7 +158,7 @@ def plot_level_ratio(points, out, *, mu_pc=0.25, caption=""):
     ax.set_ylabel(r"$h_R/h_L$ [-]")
     ax.set_title(f"level ratio\n{caption}", fontsize=9)
     ax.legend(fontsize=8)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_velocities(points, out, *, mu_pc=0.25, by="R_S", caption=""):
@@ -198,7 +192,7 @@ def plot_velocities(points, out, *, mu_pc=0.25, by="R_S", caption=""):
     axs[2].set_title(f"c) ratio   {caption}", fontsize=9)
     axs[2].legend(fontsize=5, ncol=2)
     fig.tight_layout()
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_efficiency(points, out, *, mu_pc=0.25, by="R_S", caption=""):
@@ -222,7 +216,7 @@ def plot_efficiency(points, out, *, mu_pc=0.25, by="R_S", caption=""):
     ax.set_ylabel(r"conveying efficiency $\eta$ [-]")
     ax.set_title(f"efficiency (eqs. 2.4-2.5)\n{caption}", fontsize=9)
     ax.legend(fontsize=6)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_throughput_friction(points, out, *, R_S=0.0095, caption=""):
@@ -242,7 +236,7 @@ def plot_throughput_friction(points, out, *, R_S=0.0095, caption=""):
     ax.set_ylabel(r"$\langle\dot V\rangle$ [cm$^3$/s]")
     ax.set_title(f"throughput for particle-conveyor frictions, $R_S$ = {R_S * 100:g} cm\n{caption}", fontsize=9)
     ax.legend(fontsize=6)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_efficiency_friction(points, out, *, caption=""):
@@ -323,14 +317,6 @@ fig2_10 = _registered(plot_throughput_friction)
 fig2_14 = _registered(plot_efficiency_friction)
 
 
-def _atomic_json(path: Path, data):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        json.dump(data, f, indent=1, sort_keys=True, allow_nan=True)
-    os.replace(tmp, path)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pipeline.figures.conveyor", description=__doc__)
     ap.add_argument("points", nargs="+", help="point.json files")
@@ -342,12 +328,10 @@ def main(argv=None) -> int:
         with open(p) as f:
             pts.append(json.load(f))
     out = Path(a.out)
-    _atomic_json(out / "sweep.json", pts)
+    write_json(out / "sweep.json", pts, indent=1, sort_keys=True)
     checks = sweep_checks(pts)
-    _atomic_json(out / "checks.json", checks)
-    tmp = out / ".sweep.md.tmp"
-    tmp.write_text(table_markdown(pts))
-    os.replace(tmp, out / "sweep.md")
+    write_json(out / "checks.json", checks, indent=1, sort_keys=True)
+    write_text(out / "sweep.md", table_markdown(pts))
     fid = {p.get("scene", "") for p in pts}
     made = make_figures(pts, out / "figures", caption=f"{len(pts)} points, {', '.join(sorted(fid))}")
     print(json.dumps(dict(n_points=len(pts), figures=[str(m) for m in made],

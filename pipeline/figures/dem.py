@@ -19,7 +19,8 @@ from pipeline.contracts.particles import read_particles
 from pipeline.contracts.throughput import PHASES, read_throughput
 from pipeline.scene import load_scene
 
-from .caveats import add_note, figure_note
+from .caveats import figure_note
+from .save import save_png
 
 __all__ = ["fig3_3", "fig3_6", "geometry_sections", "section_lines"]
 
@@ -37,15 +38,6 @@ def _plt():
 
 def _caption(scene):
     return f"scene {scene.name} (fidelity: {scene.fidelity})"
-
-
-def _save(fig, out, note=""):
-    """PNG; ``note`` (what the scene cannot reproduce, :mod:`pipeline.figures.caveats`) goes under the axes."""
-    if note:
-        add_note(fig, note)
-        fig.savefig(out, format="png", bbox_inches="tight", pad_inches=0.1)
-    else:
-        fig.savefig(out, format="png")
 
 
 # ------------------------------------------------------------------------------------------------ geometry outlines
@@ -159,7 +151,7 @@ def geometry_sections(scene, outdir) -> list[Path]:
         ax.set_title(f"B050H {title} - {_caption(scene)}", fontsize=9)
         fig.tight_layout()
         p = outdir / f"geometry_{which}.png"
-        fig.savefig(p)
+        save_png(fig, p)
         plt.close(fig)
         made.append(p)
     fig, axs = plt.subplots(1, 2, figsize=(8, 4), dpi=110)
@@ -179,7 +171,7 @@ def geometry_sections(scene, outdir) -> list[Path]:
     fig.suptitle(f"B050H cross-sections, seen with the flow towards the viewer - {_caption(scene)}", fontsize=9)
     fig.tight_layout()
     p = outdir / "geometry_cross.png"
-    fig.savefig(p)
+    save_png(fig, p)
     plt.close(fig)
     made.append(p)
     return made
@@ -225,7 +217,7 @@ def fig3_3(scene, root, out) -> None:
     ax.set_title(f"Fig. 3.3: vertical section |x| < 1.5 r_max at t = {t:.2f} s, coloured by v_z - "
                  f"{_caption(scene)}", fontsize=9)
     fig.tight_layout()
-    _save(fig, out, figure_note(scene, "fig3_3", root, width=130))
+    save_png(fig, out, note=figure_note(scene, "fig3_3", root, width=130))
     plt.close(fig)
 
 
@@ -263,7 +255,7 @@ def fig3_6(scene, root, out) -> None:
     ax.set_title(f"Fig. 3.6: relative deviation of the throughput (one-period mean) - {_caption(scene)}",
                  fontsize=9)
     fig.tight_layout()
-    _save(fig, out, figure_note(scene, "fig3_6", root, width=100))
+    save_png(fig, out, note=figure_note(scene, "fig3_6", root, width=100))
     plt.close(fig)
 
 

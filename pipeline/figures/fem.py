@@ -9,22 +9,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
+
+from .save import save_png
 
 __all__ = ["plot_inlet_vz_phases", "plot_outlet_two_times", "plot_ribbon_maps", "plot_period_budget", "fig3_13",
            "fig3_14", "fig3_15", "fem_periods"]
 
 CM, MPA = 100.0, 1e-6
-
-
-def _save(fig: Figure, out) -> Path:
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    FigureCanvasAgg(fig)
-    fig.savefig(out, dpi=130, format="png")
-    return out
+DPI = 130
 
 
 def _nearest(times, t):
@@ -50,7 +44,7 @@ def plot_inlet_vz_phases(out, *, x, y, times, inlet_vz, period, caption=""):
     fig.colorbar(m, ax=list(axs), label="$v_z$ [cm/s]", shrink=0.85)
     if caption:
         fig.suptitle(caption, fontsize=9)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_outlet_two_times(out, *, x, roll_angle, times, t_pick, velocity_z_mid, pressure_upper, pressure_lower,
@@ -78,7 +72,7 @@ def plot_outlet_two_times(out, *, x, roll_angle, times, t_pick, velocity_z_mid, 
         fig.colorbar(m, ax=list(axs[r]), label=lab, shrink=0.85)
     if caption:
         fig.suptitle(caption, fontsize=9)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band=None, caption="", side=None,
@@ -124,7 +118,7 @@ def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band
             _plot_difference(axs[r, 2], times, tr[0] - tr[1], side.get(q), band, q, sc, lab, period)
     if caption:
         fig.suptitle(caption, fontsize=9)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 def _plot_difference(ax, times, diff, rec, band, q, sc, lab, period):
@@ -196,7 +190,7 @@ def plot_period_budget(out, *, budget, tolerance=0.01, caption="", periodic=None
     fig.subplots_adjust(right=0.72, hspace=0.3)
     if caption:
         fig.suptitle(caption, fontsize=9)
-    return _save(fig, out)
+    return save_png(fig, out, DPI)
 
 
 # ------------------------------------------------------------------ registry wrappers

@@ -6,6 +6,7 @@ import os
 import shutil
 from pathlib import Path
 
+from ..atomic import write_text
 from .ladders import SEED_KNOB, STAGES
 from .plots import plot_study
 from .table import _cost, _read_csv
@@ -146,7 +147,5 @@ def splice_docs(csv_path: Path, doc_path: Path, scene, img_dir: Path | None = No
         text = head + "\n".join(body) + tail
     else:
         text = text.rstrip("\n") + "\n\n" + "\n".join(body) + "\n"
-    tmp = doc_path.with_name(f".{doc_path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, doc_path)
+    write_text(doc_path, text)
     return doc_path

@@ -16,6 +16,8 @@ def plot_study(csv_path: Path, outdir: Path, scene) -> list[Path]:
     import matplotlib.pyplot as plt  # matplotlib: after use("Agg")
     from matplotlib.lines import Line2D  # matplotlib
 
+    from pipeline.figures.save import save_png  # matplotlib, on import
+
     rows = [r for r in _read_csv(csv_path) if r["error"] not in ("", "nan")]
     paths = []
     for stage in STAGES:
@@ -62,7 +64,7 @@ def plot_study(csv_path: Path, outdir: Path, scene) -> list[Path]:
                   bbox_to_anchor=(1.01, 0.0))
         ax.grid(True, which="both", alpha=0.3)
         p = outdir / f"accuracy_cost_{stage}.png"
-        fig.savefig(p, dpi=120, bbox_inches="tight")
+        save_png(fig, p, 120, tight=True)
         plt.close(fig)
         paths.append(p)
     return paths

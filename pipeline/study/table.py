@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 from pathlib import Path
 
+from ..atomic import atomic_path
 from .noise import mark_noise
 
 __all__ = ["FIELDS", "merge_ladders"]
@@ -24,12 +24,10 @@ def _read_csv(csv_path: Path) -> list[dict]:
 
 def _write_rows(csv_path: Path, rows: list[dict]) -> None:
     """Write the CSV atomically (temp + rename), so a study stopped midway leaves a valid table."""
-    tmp = csv_path.with_name(f".{csv_path.name}.tmp-{os.getpid()}")
-    with open(tmp, "w", newline="") as fh:
+    with atomic_path(csv_path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
-    os.replace(tmp, csv_path)
 
 
 

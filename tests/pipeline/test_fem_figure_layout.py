@@ -8,11 +8,11 @@ import pipeline.figures.fem as FF
 def _capture(monkeypatch):
     figs = []
 
-    def save(fig, out):
+    def save(fig, out, *args, **kw):
         figs.append(fig)
         return out
 
-    monkeypatch.setattr(FF, "_save", save)
+    monkeypatch.setattr(FF, "save_png", save)
     return figs
 
 

@@ -10,7 +10,7 @@ ROOT = Path(__file__).resolve().parents[2]
 #: the floors of docs/architecture.md: a module is on the floor of the longest entry that is it or a package above it
 #: ("pipeline" itself, the empty package, is ground; a new pipeline module must be placed here)
 GROUND = ("pipeline.scene", "pipeline.contracts", "pipeline.effects", "pipeline.provenance", "pipeline.numba_threads",
-          "pipeline.progress", "pipeline.verification", "pipeline.interrupt", "meshes")
+          "pipeline.progress", "pipeline.verification", "pipeline.interrupt", "pipeline.atomic", "meshes")
 MIDDLE = ("dem", "coarse_grain", "fem")
 TOP = ("pipeline.cli", "pipeline.stages", "pipeline.figures", "pipeline.report", "pipeline.run_caveats",
        "pipeline.study", "pipeline.summary", "pipeline.paraview")
