@@ -74,7 +74,8 @@ def main(argv=None):
     print(f"  data generation alone          {t_gen:8.2f} s")
     print(f"  coarse graining                {t_all - t_gen:8.2f} s   (target <= 30 s for the whole)")
     print(f"  mean particles per node (count) {f.count.mean():.1f}, max density {f.mass_density.max():.0f} kg/m^3")
-    from coarse_grain.stage import CGSettings, inlet_fields_from_snapshots_of
+    from coarse_grain.inlet import inlet_fields_from_snapshots_of
+    from coarse_grain.settings import CGSettings
 
     n_per = int(a.snapshots * dt / (2 * math.pi / omega) + 1e-9)
     if n_per < 2:

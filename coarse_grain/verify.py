@@ -317,7 +317,8 @@ def case_harmonic_false_positive(quick=False):
 def case_harmonic_pattern(quick=False):
     """Particles drawn afresh at every snapshot with v_z = v_0 + A cos(ω t − π x / l) + noise: the median over the
     grid of the fitted first-harmonic amplitude of v_z (CG, then the fit of the stage) against A."""
-    from .stage import CGSettings, inlet_fields_from_snapshots
+    from .inlet import inlet_fields_from_snapshots
+    from .settings import CGSettings
 
     rng = np.random.default_rng(26)
     om, L, A, v0 = 48 * 2 * math.pi / 60, 0.03, 0.004, 0.01

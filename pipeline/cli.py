@@ -61,8 +61,8 @@ def _load(path):
 
 # ------------------------------------------------------------------------------------------------ commands
 def _cg_preflight(scene) -> None:
-    """The CG stage's settings check (``coarse_grain.stage.settings_from_scene(...).validate()``)."""
-    from coarse_grain.stage import settings_from_scene  # coarse_grain compiles numba kernels on import
+    """The CG stage's settings check (``coarse_grain.settings.settings_from_scene(...).validate()``)."""
+    from coarse_grain.settings import settings_from_scene  # coarse_grain compiles numba kernels on import
 
     try:
         settings_from_scene(scene)

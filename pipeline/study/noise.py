@@ -61,7 +61,8 @@ def noise_floor(scene, root: Path, workdir: Path) -> list[dict]:
 
     The CG stage is rerun on each single gathering period (its ``t_start``, ``n_periods = 1``) into ``workdir``.
     Returns CSV rows (knob ``noise floor``, status ``noise floor``)."""
-    from coarse_grain.stage import run_files, settings_from_scene  # coarse_grain compiles numba kernels on import
+    from coarse_grain.settings import settings_from_scene  # coarse_grain compiles numba kernels on import
+    from coarse_grain.stage import run_files  # coarse_grain
 
     dem = root / "dem"
     n_g = int(scene.dem.gathering_periods)

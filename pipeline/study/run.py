@@ -138,7 +138,7 @@ def _reuse_base(root: Path, rroot: Path, stage: str, rung: Rung) -> dict:
 def _screw_period(scene) -> float | None:
     """T_S = 60/ω_S (s) of the scene's screw (the CG phase-average period), None where the device has none."""
     try:
-        from coarse_grain.stage import settings_from_scene  # coarse_grain compiles numba kernels on import
+        from coarse_grain.settings import settings_from_scene  # coarse_grain compiles numba kernels on import
 
         return float(settings_from_scene(scene).period)
     except Exception:  # noqa: BLE001 - a device without a screw: the ribbon map falls back to a third of the run

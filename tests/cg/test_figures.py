@@ -3,7 +3,8 @@ from types import SimpleNamespace
 
 import numpy as np
 from cg_synth import make_dem_outputs
-from coarse_grain.stage import CGSettings, run_files
+from coarse_grain.settings import CGSettings
+from coarse_grain.stage import run_files
 from pipeline.figures import cg as fig
 
 

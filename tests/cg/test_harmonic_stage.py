@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from coarse_grain.keys import InletInterpolator
-from coarse_grain.stage import CGSettings, SettingsError, inlet_fields_from_snapshots
+from coarse_grain.inlet import inlet_fields_from_snapshots
+from coarse_grain.settings import CGSettings, SettingsError
 
 RPM = 48.0
 OMEGA = RPM * 2 * math.pi / 60

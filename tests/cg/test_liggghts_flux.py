@@ -7,7 +7,8 @@ import subprocess
 
 import pytest
 
-from coarse_grain.stage import CGSettings, run_dumps
+from coarse_grain.settings import CGSettings
+from coarse_grain.stage import run_dumps
 
 pytestmark = [pytest.mark.liggghts]
 

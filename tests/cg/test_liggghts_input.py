@@ -4,7 +4,8 @@ import pytest
 
 from cg_synth import make_dem_outputs
 from coarse_grain.inputs import InputError, liggghts_series
-from coarse_grain.stage import CGSettings, run_dumps, run_files
+from coarse_grain.settings import CGSettings
+from coarse_grain.stage import run_dumps, run_files
 from pipeline.contracts.inlet_fields import read_inlet_fields
 from pipeline.contracts.particles import read_particles
 

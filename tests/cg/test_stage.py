@@ -6,7 +6,8 @@ import pytest
 
 from coarse_grain.keys import InletInterpolator
 from coarse_grain.profiles import read_profiles
-from coarse_grain.stage import CGSettings, SettingsError, run_files
+from coarse_grain.settings import CGSettings, SettingsError, settings_from_scene
+from coarse_grain.stage import run_files
 from pipeline.contracts.inlet_fields import read_inlet_fields
 
 from cg_synth import make_dem_outputs
@@ -70,7 +71,6 @@ def test_settings_validation_names_the_setting():
 def test_settings_from_shipped_scenes(name):
     from pathlib import Path
 
-    from coarse_grain.stage import settings_from_scene
     from pipeline.scene import load_scene
 
     root = Path(__file__).resolve().parents[2]
@@ -86,7 +86,6 @@ def test_settings_from_shipped_scenes(name):
 def test_thesis_settings_are_the_paper_scene():
     from pathlib import Path
 
-    from coarse_grain.stage import settings_from_scene
     from pipeline.scene import load_scene
 
     root = Path(__file__).resolve().parents[2]
@@ -121,7 +120,6 @@ def test_scene_t_start_reaches_the_settings():
 
     import yaml
 
-    from coarse_grain.stage import settings_from_scene
     from pipeline.scene import parse_scene
 
     root = Path(__file__).resolve().parents[2]

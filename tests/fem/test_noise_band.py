@@ -8,7 +8,7 @@ import pytest
 from scipy import stats
 
 import fem.stage as stage
-from coarse_grain.stage import inlet_fields_from_snapshots
+from coarse_grain.inlet import inlet_fields_from_snapshots
 from pipeline.contracts.inlet_fields import read_inlet_fields, write_inlet_fields
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "cg"))
