@@ -243,8 +243,8 @@ def test_a_stage_s_own_metrics_json_is_kept_and_a_stale_one_dropped(monkeypatch,
 
 
 def test_check_reports_a_cg_settings_refusal(monkeypatch, tmp_path, capsys):
-    """The CG stage's own settings check is part of check (coarse_grain.stage.settings_from_scene().validate())."""
-    import coarse_grain.stage as cg
+    """The CG stage's own settings check is part of check (coarse_grain.settings.settings_from_scene().validate())."""
+    import coarse_grain.settings as cg
 
     def refuse(scene):
         raise cg.SettingsError("cg setting width=0.0 must be a finite positive number")
