@@ -1,15 +1,15 @@
-# The Komarek B050H press with the thesis' values (Tables 3.1-3.3, sections 3.2-3.4), in SI units.
-# Not meant for CI: 3-8e4 particles of r = 0.9 mm with Y = 1e10 Pa for ~26 s of physical time at dt = 1e-6 s,
-# i.e. 1-2e12 particle-steps: at the 0.2-0.7 us per particle-step measured on one core here, about 3-16 days on
-# this kind of 2-core machine. Run it on LIGGGHTS over MPI (rollcomp dem SCENE --engine liggghts --np N).
+# The Komarek B050H press with the thesis' values (Tables 3.1-3.3, sections 3.2-3.4), in SI units: the reference
+# the other B050H scenes depart from. Not for CI: days of CPU (docs/accuracy-cost.md). Run its DEM on LIGGGHTS over
+# MPI (rollcomp dem SCENE --engine liggghts --np N).
 name: b050h_paper
 fidelity: paper
 description: >
-  Thesis values. Departures, each forced by the thesis itself: casing radius 1.95 cm (text 3.2.3/3.3.1) instead of
-  Table 3.1's 3.8 cm diameter, so particles of r_max = 0.099 cm pass the 0.2 cm blade-casing gap; time step
-  1e-6 s instead of 5e-6 s, which is above the Rayleigh time (1.75e-6 s) of the smallest particle; the FEM inlet
-  on the rolls at 35 deg (fem.inlet_angle) instead of z1, the CG field carried to it by plug transport: a kinematic
-  inlet at z1 compacts the feed zone into a plug.
+  The thesis' values. Departures, each forced by the thesis itself or by the FEM:
+  (1) casing radius 1.95 cm (text 3.2.3/3.3.1), not Table 3.1's 3.8 cm diameter, so that particles of
+      r_max = 0.99 mm pass the 2 mm blade-casing gap;
+  (2) time step 1e-6 s, not 5e-6 s, which exceeds the Rayleigh time (1.75e-6 s) of the smallest particle;
+  (3) the FEM inlet on the rolls at 35 deg (fem.inlet_angle), not at z1: the CG field is carried to it by plug
+      transport, because a kinematic inlet at z1 compacts the feed zone into a plug.
 seed: 20180101
 device:
   kind: b050h

@@ -1,18 +1,17 @@
-# A cohesive, MCC-like powder in the quick press: effect `cohesion: elastoplastic` (Luding's elasto-plastic
-# adhesive normal force, thesis eqs. 4.1-4.3; docs/cohesion.md). It is not a copy of the final
-# scenes/b050h_quick.yaml: it keeps the thesis' particles (r_P = 0.9 mm, so ~4.6x more of them), casing
-# (R_C = 1.95 cm) and DEM gap (3.6 mm), Y = 1e7 Pa, and a time step set by the stiffest branch k_e^max (below).
-# Not run to steady state here: expect hours on two cores, and whether 3.6 mm passes what the screw delivers
-# is not measured (the non-cohesive quick press needed 8 r_P at 48 rpm, see b050h_quick.yaml).
+# A cohesive, MCC-like powder in a quick-sized B050H press: effect `cohesion: elastoplastic` (Luding's elasto-plastic
+# adhesive normal force, thesis eqs. 4.1-4.3, Table 4.5; docs/cohesion.md). Not run end to end (docs/cohesion.md).
 name: b050h_quick_cohesive
 fidelity: quick
 description: >
-  Cohesive (elasto-plastic adhesive, MCC-like) copy of b050h_quick, itself a quick variant of b050h_paper.
-  Cheaper choices: (1) a 3-pitch screw (5.85 cm instead of 15 cm) and a short
-  hopper, so fewer particles are in the barrel, with the monitoring planes moved with the screw tip;
-  (2) Young's modulus 1e7 Pa instead of 1e10 Pa (softened particles, common DEM practice) allowing a 20x larger
-  time step - the accuracy cost of softening is measured in docs/accuracy-cost.md; (3) a geometric pre-fill of
-  the device instead of pouring; (4) 2 screw periods of data instead of 5; (5) a coarse FEM mesh.
+  The thesis' B050H press (chapter 3) with the cohesive MCC of chapter 4, made cheaper. It keeps the thesis'
+  particles (r = 0.9 mm), casing (R_C = 1.95 cm) and gaps (DEM 3.6 mm, FEM 2 mm). Departures from the thesis:
+  (1) a 3-pitch screw under a 3 cm hopper (monitoring planes at Table 3.3's offsets from the screw tip);
+  (2) Young's modulus 1e7 Pa, not 1e10 Pa, and the calibrated contact stiffnesses in N/m of r = 0.3125 mm
+      particles, so these spheres are ~3x softer in bulk (docs/cohesion.md);
+  (3) a geometric pre-fill, not pouring;
+  (4) 2 screw periods of data, not 5, and a one-period steady-state window;
+  (5) a coarse FEM mesh (4 mm) at T_S/24;
+  (6) the FEM inlet on the rolls at 35 deg (the default fem.inlet_angle), not at the CG plane z1.
 seed: 12345
 device:
   kind: b050h
@@ -22,23 +21,18 @@ device:
   rolls: {diameter: 0.10, width: 0.038, gap_dem: 0.0036, gap_fem: 0.002, omega_rpm: 6.0}
   hopper: {z_start: 0.0, length: 0.03, width: 0.035, height: 0.04}
   planes: {z0: 0.0285, z1: 0.0585, z2: 0.0735, z3: 0.096, z4: 0.1185}   # Table 3.3 offsets from the screw tip
-particles: {density: 1560.0, radius: 0.0009, polydispersity: 0.10, youngs_modulus: 1.0e7, poisson: 0.30}
+particles: {density: 1560.0, radius: 0.0009, polydispersity: 0.10, youngs_modulus: 1.0e7, poisson: 0.30}   # softened
 walls: {youngs_modulus: 1.8e11, poisson: 0.30}
 contacts:
   particle_particle: {restitution: 0.83, friction: 0.53, rolling_friction: 0.25}
   particle_wall: {restitution: 0.80, friction: 0.20, rolling_friction: 0.10}
-  # Thesis Table 4.5 (MCC Avicel PH-102, calibrated with k_e^max = 5.0e3 N/m, Table 4.1):
-  #   k_p = <k̂_p> k_e^max = 4.92e-2 x 5.0e3 = 246 N/m, k_c = <k̂_c> k_e^max = 9.57e-3 x 5.0e3 = 47.9 N/m,
-  #   plasticity depth φ = 0.137. Used here in N/m as calibrated (for r = 0.3125 mm particles; this scene's
-  #   r = 0.9 mm spheres are therefore ~3x softer in P(Δ/H0) than the calibrated bed - k ∝ r would keep it).
+  # Table 4.5 (MCC, k_e^max = 5e3 N/m): k_p = 0.0492 k_e^max, k_c = 0.00957 k_e^max, φ = 0.137; not scaled with r
   cohesion: {k_p: 246.0, k_e_max: 5.0e3, k_c: 47.9, phi: 0.137}
 effects:
   dem: {rolling_friction: cdt, cohesion: elastoplastic, walls: analytic, periodic: false, insertion: true, rolls: true}
   fem: {roll_friction: coulomb, seal_friction: coulomb, inlet: cg}
 dem:
-  # contact time of the k_e^max branch for the smallest sphere (r = 0.81 mm, m* = m/2 = 1.74e-6 kg):
-  # t_c = π sqrt(m*/k_e^max) = 5.9e-5 s; dt = t_c/12 (the thesis used t_c/50 with its smaller particles)
-  dt: 5.0e-6
+  dt: 5.0e-6     # t_c/12, t_c = π sqrt(m*/k_e^max) = 5.9e-5 s for r_min = 0.81 mm (the thesis: t_c/50)
   output_interval: 0.01
   full_snapshot_interval: 0.25
   gathering_periods: 2
