@@ -27,7 +27,8 @@ def one(refine: float, degree: int, solver: str, steps: int) -> dict:
     import dolfinx_solver  # noqa: F401
     from mpi4py import MPI
 
-    from fem.flow import FlowSettings, NipFlow, table_from_material
+    from fem.dpc import load_table
+    from fem.flow import FlowSettings, NipFlow
     from fem.stage import FEMSettings, _default_speed, uniform_inlet
     from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh
 
@@ -37,7 +38,7 @@ def one(refine: float, degree: int, solver: str, steps: int) -> dict:
     comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
     mesh, ft = build_nip_mesh(geo, mp, comm)
-    fl = NipFlow(mesh, ft, geo, st.flow, table_from_material(), uniform_inlet(_default_speed(st)))
+    fl = NipFlow(mesh, ft, geo, st.flow, load_table(), uniform_inlet(_default_speed(st)))
     t1 = time.perf_counter()
     fl.initialise()
     t2 = time.perf_counter()

@@ -42,6 +42,9 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
+from fem.dpc import dpc_parameters, load_table
+from fem.material.die import density_at_axial_stress, die_compaction_curve
+
 __all__ = [
     "JohansonInputError",
     "JohansonResult",
@@ -264,8 +267,6 @@ def K_from_die_curve(rho_lo: float = 0.30, rho_hi: float = 0.80, n: int = 200, p
     The die curve (:func:`fem.material.die.die_compaction_curve`, confined uniaxial compaction) is the test Johanson's
     K comes from (sigma ~ rho^K in a uniaxial compaction); the fit is over rho in [rho_lo, rho_hi], equally spaced in
     ln(rho)."""
-    from fem.material.die import die_compaction_curve
-
     lo = _check("rho_lo", rho_lo, 0.0, 1.0)
     hi = _check("rho_hi", rho_hi, lo, 1.0, hi_open=False)
     rho = np.exp(np.linspace(np.log(lo), np.log(hi), int(n)))
@@ -284,16 +285,14 @@ def johanson_inputs_from_dpc(rho_lo: float = 0.30, rho_hi: float = 0.80, mu_wall
     keeps the powder at rho_alpha: ``delta_at="slip"`` (default) takes beta(rho_lo); ``delta_at="mean"`` the mean of
     beta(rho) over the K range's ln(rho) grid (the choice before the ninth session; it puts the nip region's
     beta, 66-69 deg for MCC above rho = 0.4, into the slip region, whose rho = 0.30 has 54 deg)."""
-    from fem.material.tables import load_tables
-
     if delta_at not in ("slip", "mean"):
         raise JohansonInputError(f"delta_at = {delta_at!r}: allowed 'slip' (beta at rho_lo), 'mean' (mean over "
                                  f"[rho_lo, rho_hi])")
-    tables = load_tables() if params is None else params
+    tables = load_table() if params is None else params
     K = K_from_die_curve(rho_lo, rho_hi, params=tables)
     rho = np.exp(np.linspace(np.log(rho_lo), np.log(rho_hi), 200))
-    beta_mean = float(np.mean(tables.friction_angle_beta(rho)))
-    beta = float(np.ravel(tables.friction_angle_beta(np.array([rho_lo])))[0]) if delta_at == "slip" else beta_mean
+    beta_mean = float(np.mean(dpc_parameters(rho, tables).beta))
+    beta = float(np.ravel(dpc_parameters(np.array([rho_lo]), tables).beta)[0]) if delta_at == "slip" else beta_mean
     return {"K": K, "delta": float(delta_from_beta(beta)), "phi_w": wall_friction_angle(mu_wall), "beta": beta,
             "beta_mean": beta_mean, "delta_at": delta_at, "rho_range": (rho_lo, rho_hi), "mu_wall": mu_wall}
 
@@ -318,14 +317,11 @@ def johanson_for_dpc(D_roll: float, S: float, W: float, feed_pressure: float, rh
     axial stress at rho_gap (the peak pressure the DPC itself gives at Johanson's gap density). rho_gap is capped at
     0.99 (``gap_density_clamped``): Johanson's no-slip density ratio then exceeds full density and the prediction is
     outside the theory's range."""
-    from fem.material.die import density_at_axial_stress, die_compaction_curve
-    from fem.material.tables import load_tables
-
     if K_method not in ("lsq", "secant"):
         raise JohansonInputError(f"K_method = {K_method!r}: allowed 'lsq', 'secant'")
     if anchor not in ("die", "feed"):
         raise JohansonInputError(f"anchor = {anchor!r}: allowed 'die', 'feed'")
-    tables = load_tables() if params is None else params
+    tables = load_table() if params is None else params
     rho_feed = _check("rho_feed", rho_feed, 0.0, 0.99)
     feed_pressure = _check("feed_pressure", feed_pressure, 0.0, None)
     die = lambda r: float(die_compaction_curve(r, tables).axial_stress)  # noqa: E731

@@ -352,7 +352,8 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     import dolfinx_solver  # noqa: F401
     from mpi4py import MPI
 
-    from fem.flow import NipFlow, table_from_material
+    from fem.dpc import load_table
+    from fem.flow import NipFlow
     from fem.flow.march import march
     from fem.flow.outputs import NipProbe
     from meshes.nip_mesh import build_nip_mesh
@@ -360,7 +361,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     comm = comm or MPI.COMM_WORLD
     inlet, transport = feed_inlet(st, inlet)
     mesh, ft = build_nip_mesh(st.geometry, st.mesh, comm)
-    flow = NipFlow(mesh, ft, st.geometry, st.flow, table_from_material(st.alpha), inlet)
+    flow = NipFlow(mesh, ft, st.geometry, st.flow, load_table(st.alpha), inlet)
     feed = flow.check_feed(np.linspace(0.0, st.period, 8, endpoint=False))
     probe = NipProbe(flow, nx=st.n_x_out, na=st.n_angle_out, ab_offset=st.trace_offset)
     writers = _open_writers(flow, outdir) if outdir is not None else None

@@ -500,7 +500,7 @@ def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dic
     from mpi4py import MPI
     from petsc4py import PETSc
 
-    from fem.flow import dpc_nodal, stress_ufl, table_from_material
+    from fem.dpc import dpc_parameters, load_table, stress_ufl
     from fem.material.die import die_compaction_curve
 
     comm = MPI.COMM_WORLD
@@ -508,7 +508,7 @@ def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dic
     n = 4 if quick else 10
     mesh = dolfinx.mesh.create_box(comm, [[0, 0, 0], [a, a, H0]], [1, 1, n], dolfinx.mesh.CellType.hexahedron)
     V = dolfinx.fem.functionspace(mesh, basix.ufl.element("Lagrange", mesh.basix_cell(), 2, shape=(3,)))
-    table = table_from_material()
+    table = load_table()
     c = {k: dolfinx.fem.Constant(mesh, 0.0) for k in ("Pa", "A", "A_t", "B")}
     rate = 1.0                                    # 1/s axial compaction rate
     eps0 = 1e-6 * rate
@@ -542,7 +542,7 @@ def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dic
     u.interpolate(lambda x: np.vstack([0 * x[0], 0 * x[0], -0.5 * rate * x[2]]))   # start away from the solution
     for k in range(n_steps):
         rho_mid = rho * math.exp(0.5 * dlnr)
-        p = dpc_nodal(np.array([rho_mid]), table)
+        p = dpc_parameters(np.array([rho_mid]), table)
         for kk in c:
             c[kk].value = float(getattr(p, kk)[0])
         prob.solve()

@@ -2,7 +2,7 @@
 
 Every case returns the dict of the verification interface: name, quantity, unit, expected, measured, rel_error,
 tolerance, passed, parameters. ``expected`` comes from the raw table rows (interpolated here by hand, not by
-:mod:`fem.material.tables`) or from an identity of the theory (0 for residuals and jumps; there ``rel_error`` is the
+:mod:`fem.dpc.parameters`) or from an identity of the theory (0 for residuals and jumps; there ``rel_error`` is the
 measured value itself, already made dimensionless as stated in ``parameters["normalisation"]``).
 """
 
@@ -12,11 +12,12 @@ import math
 
 import numpy as np
 
+from fem.dpc import (ALPHA, RHO0, cap_surface_Fc, dpc_parameters, flow_direction, flow_surface_residual, load_table,
+                     rate_invariants, shear_surface_Fs, stress_from_rate, stress_invariants, transition_surface_Ft,
+                     yield_function)
+from fem.johanson import johanson_nu, nip_angle, nip_gradient, nip_pressure
 from fem.material.die import die_compaction_curve
-from fem.material.dpc import (ALPHA, cap_surface_Fc, shear_surface_Fs, stress_invariants, transition_surface_Ft,
-                              yield_function)
-from fem.material.flow_stress import flow_direction, flow_surface_residual, rate_invariants, stress_from_rate
-from fem.material.tables import RHO0, load_tables
+from fem.material.die_elastoplastic import die_compaction_elastoplastic
 from pipeline.verification import Case, Catalogue
 
 __all__ = ["run_cases", "CATALOGUE"]
@@ -76,13 +77,13 @@ def _yield_along(path, lo, hi):
 
 def case_dpc_hydrostatic_yield(rho: float = 0.65, name: str = "dpc_hydrostatic_yield") -> dict:
     """Hydrostatic stress path sigma = -p I from p = 0: yields where the cap meets the p axis, at Pb(ln(rho/rho0))."""
-    T = load_tables()
+    T = load_table()
     eps = math.log(rho / RHO0)
     i, j = _bracket(eps, T.eps_pl)
     e_i, e_j, P_i, P_j = (float(T.eps_pl[i]), float(T.eps_pl[j]), float(T.Pb[i]) / 1e6, float(T.Pb[j]) / 1e6)
     expected = (P_i + (eps - e_i) / (e_j - e_i) * (P_j - P_i)) * 1e6
-    par = T.parameters(rho)
-    measured = _yield_along(lambda p: float(yield_function(p, 0.0, par, ALPHA)), 0.0, 10.0 * float(par.Pb) + 1e6)
+    par = dpc_parameters(rho, T)
+    measured = _yield_along(lambda p: float(yield_function(p, 0.0, par)), 0.0, 10.0 * float(par.Pb) + 1e6)
     return _case(name, "hydrostatic_yield_pressure", "Pa", expected, measured, 1e-10,
                  {"rho": rho, "rho0": RHO0, "eps_v_pl": eps, "alpha": ALPHA,
                   "hardening_rows": {"eps_v_pl": [e_i, e_j], "Pb_MPa": [P_i, P_j]},
@@ -91,7 +92,7 @@ def case_dpc_hydrostatic_yield(rho: float = 0.65, name: str = "dpc_hydrostatic_y
 
 def case_dpc_shear_yield(rho: float = 0.65, p0: float = 4.0e6, name: str = "dpc_shear_yield") -> dict:
     """Deviatoric path at constant p0 (below the transition): yields on the shear line q = d + p0 tan(beta)."""
-    T = load_tables()
+    T = load_table()
     i, j = _bracket(rho, T.rho_dpc)
     r_i, r_j = float(T.rho_dpc[i]), float(T.rho_dpc[j])
     w = (rho - r_i) / (r_j - r_i)
@@ -100,10 +101,10 @@ def case_dpc_shear_yield(rho: float = 0.65, p0: float = 4.0e6, name: str = "dpc_
     d = (d_rows[0] + w * (d_rows[1] - d_rows[0])) * 1e6
     beta = math.radians(b_rows[0] + w * (b_rows[1] - b_rows[0]))
     expected = d + p0 * math.tan(beta)
-    par = T.parameters(rho)
+    par = dpc_parameters(rho, T)
     if not p0 < float(par.Pa) * (1 - ALPHA * math.tan(beta)):
         raise ValueError(f"p0 = {p0} Pa is not in the shear region at rho = {rho}")
-    measured = _yield_along(lambda q: float(yield_function(p0, q, par, ALPHA)), 0.0, 10.0 * expected)
+    measured = _yield_along(lambda q: float(yield_function(p0, q, par)), 0.0, 10.0 * expected)
     return _case(name, "shear_yield_q", "Pa", expected, measured, 1e-10,
                  {"rho": rho, "p": p0, "alpha": ALPHA,
                   "dpc_rows": {"rho": [r_i, r_j], "d_MPa": d_rows, "beta_deg": b_rows},
@@ -126,15 +127,15 @@ def case_dpc_cap_transition_continuity(rhos=(0.3, 0.45, 0.65, 0.85, 0.97)) -> li
     shear: the point of the transition circle nearest the shear line, found by minimising |Fs| on Ft = 0 numerically.
     Measured: max |F_other| / X at the junctions, and the max angle between the two surfaces' gradients there
     (central differences, h = 1e-6 X)."""
-    T = load_tables()
+    T = load_table()
     gap, ang = 0.0, 0.0
     for rho in rhos:
-        par = T.parameters(rho)
+        par = dpc_parameters(rho, T)
         X = float(par.X)
         beta, Pa = float(par.beta), float(par.Pa)
         c = 1 + ALPHA - ALPHA / math.cos(beta)
-        Fc = lambda p, q: float(cap_surface_Fc(p, q, par, ALPHA))  # noqa: E731
-        Ft = lambda p, q: float(transition_surface_Ft(p, q, par, ALPHA))  # noqa: E731
+        Fc = lambda p, q: float(cap_surface_Fc(p, q, par))  # noqa: E731
+        Ft = lambda p, q: float(transition_surface_Ft(p, q, par))  # noqa: E731
         Fs = lambda p, q: float(shear_surface_Fs(p, q, par))  # noqa: E731
         q_top = c * X  # Fc(Pa, q) = 0  <=>  R q / c = R X
         gap = max(gap, abs(Fc(Pa, q_top)) / X, abs(Ft(Pa, q_top)) / X)
@@ -175,17 +176,17 @@ def _random_rates(n: int, seed: int):
 def case_flow_stress_surface(n: int = 4000, seed: int = 7) -> list[dict]:
     """Stresses of stress_from_rate (eps0 = 0): on the flow surface, on the DPC cap (eq. 3.4) when compacting, and with
     the surface normal parallel to (-eps_v, eps_q) (associated flow)."""
-    T = load_tables()
+    T = load_table()
     D, rho = _random_rates(n, seed)
-    sig = stress_from_rate(D, rho, T, eps0=0.0, alpha=ALPHA)
+    sig = stress_from_rate(D, rho, T, eps0=0.0)
     p, q = stress_invariants(sig)
-    par = T.parameters(rho)
-    res = float(np.max(np.abs(flow_surface_residual(p, q, par, ALPHA))))
+    par = dpc_parameters(rho, T)
+    res = float(np.max(np.abs(flow_surface_residual(p, q, par))))
     eps_v, eps_q, _ = rate_invariants(D)
     comp = eps_v < 0
-    cap_res = float(np.max(np.abs(cap_surface_Fc(p[comp], q[comp], par._replace(
-        **{f: getattr(par, f)[comp] for f in par._fields}), ALPHA)) / (par.R * par.X)[comp]))
-    n_p, n_q = flow_direction(p, q, par, ALPHA)
+    par_c = dpc_parameters(rho[comp], T)
+    cap_res = float(np.max(np.abs(cap_surface_Fc(p[comp], q[comp], par_c)) / (par_c.R * par_c.X)))
+    n_p, n_q = flow_direction(p, q, par)
     m = np.hypot(eps_v, eps_q)
     sin_angle = float(np.max(np.abs(n_p * eps_q / m - n_q * (-eps_v) / m)))
     dot = float(np.min(n_p * (-eps_v) / m + n_q * eps_q / m))
@@ -207,7 +208,7 @@ def case_flow_stress_continuity(rhos=(0.3, 0.6, 0.9), h: float = 1e-9) -> dict:
 
     Rates D(phi) = -cos(phi)/3 I + sin(phi) E_dev (E_dev: unit-eps_q deviator), phi in [0, pi]: measured is the
     largest |sigma(phi + h) - sigma(phi - h)| / B at phi = pi/2 and at phi = pi - h."""
-    T = load_tables()
+    T = load_table()
     E = np.diag([-1.0, -1.0, 2.0]) / 2.0  # deviatoric, e:e = 3/2 -> eps_q = 1
 
     def D(phi):  # eps_v = -cos(phi), eps_q = sin(phi)
@@ -215,7 +216,7 @@ def case_flow_stress_continuity(rhos=(0.3, 0.6, 0.9), h: float = 1e-9) -> dict:
 
     jump = 0.0
     for rho in rhos:
-        par = T.parameters(rho)
+        par = dpc_parameters(rho, T)
         B = float((1 + ALPHA - ALPHA / np.cos(par.beta)) * par.X)
         for phi0 in (math.pi / 2, math.pi - 2 * h):
             s1 = stress_from_rate(D(phi0 - h), rho, T)
@@ -229,8 +230,8 @@ def case_flow_stress_continuity(rhos=(0.3, 0.6, 0.9), h: float = 1e-9) -> dict:
 def case_die_reference_self_consistency(rhos=None) -> dict:
     """Die reference (bisection on eq. 3.4 with normality ratio 2/3) against stress_from_rate(diag(0, 0, -1), rho)."""
     rhos = np.linspace(0.3, 0.99, 70) if rhos is None else np.asarray(rhos, float)
-    T = load_tables()
-    curve = die_compaction_curve(rhos, T, ALPHA)
+    T = load_table()
+    curve = die_compaction_curve(rhos, T)
     sig = stress_from_rate(np.broadcast_to(np.diag([0.0, 0.0, -1.0]), (len(rhos), 3, 3)), rhos, T)
     err = np.abs(-sig[:, 2, 2] - curve.axial_stress) / curve.axial_stress
     err_lat = np.abs(-sig[:, 0, 0] - curve.lateral_stress) / curve.axial_stress
@@ -245,8 +246,6 @@ def case_die_reference_self_consistency(rhos=None) -> dict:
 def case_die_elastoplastic_rigid_limit(scale: float = 1e5, n_steps: int = 100) -> dict:
     """Abaqus-style elasto-plastic integration of the die path (implicit cap return, E scaled by ``scale``) from the
     rigid-plastic state at rho = 0.35 to 0.9: approaches the rigid-plastic die reference as 1/scale."""
-    from fem.material.die_elastoplastic import die_compaction_elastoplastic
-
     c = die_compaction_elastoplastic(0.9, n_steps, elastic_scale=scale, n_out=20, start_rho=0.35)
     ref = die_compaction_curve(c.rho).axial_stress
     err = np.abs(c.axial_stress / ref - 1.0)
@@ -262,8 +261,6 @@ _JOHANSON = {"D_roll": 0.10, "S": 0.002, "K": 4.0, "delta_deg": 50.0, "phi_w_deg
 
 def case_johanson_nip_gradient() -> dict:
     """Johanson nip-region profile (J2) differentiated numerically reproduces the gradient equation (J3)."""
-    from fem.johanson import nip_angle, nip_gradient, nip_pressure
-
     P = _JOHANSON
     D, S, K = P["D_roll"], P["S"], P["K"]
     alpha = nip_angle(K, math.radians(P["delta_deg"]), math.radians(P["phi_w_deg"]), D, S)
@@ -281,8 +278,6 @@ def case_johanson_nip_gradient() -> dict:
 def case_johanson_incompressible_limit(K: float = 1e5) -> dict:
     """K -> infinity: K alpha -> 4 (pi/2 - nu) tan(delta) / ((1 - S/D)(cot(A0 - mu) - cot(A0 + mu))), A0 = (nu+pi/2)/2
     (small-angle expansion of the gradient balance (J1) = (J3))."""
-    from fem.johanson import johanson_nu, nip_angle
-
     P = _JOHANSON
     D, S = P["D_roll"], P["S"]
     delta, phi_w = math.radians(P["delta_deg"]), math.radians(P["phi_w_deg"])
@@ -300,7 +295,7 @@ def run_cases(quick: bool = False) -> list[dict]:
     cases = [case_dpc_hydrostatic_yield(), case_dpc_shear_yield()]
     if not quick:
         cases += [case_dpc_hydrostatic_yield(r, f"dpc_hydrostatic_yield_rd{r:.2f}") for r in EXTRA_DENSITIES]
-        cases += [case_dpc_shear_yield(r, 0.3 * float(load_tables().parameters(r).Pa), f"dpc_shear_yield_rd{r:.2f}")
+        cases += [case_dpc_shear_yield(r, 0.3 * float(dpc_parameters(r).Pa), f"dpc_shear_yield_rd{r:.2f}")
                   for r in EXTRA_DENSITIES]
     cases += case_dpc_cap_transition_continuity()
     cases += case_flow_stress_surface(1000 if quick else 20000)

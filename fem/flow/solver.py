@@ -34,9 +34,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dpc_params import DPCTable, dpc_nodal
+from fem.dpc import DPCTable, dpc_parameters, stress_ufl
+
 from .settings import FlowSettings
-from .stress import stress_ufl
 from .time_scheme import EULER, bdf2_coefficients, extrapolation_factor
 
 __all__ = ["NipFlow", "inlet_quadrature", "FlowSolverError", "InletOverfeedError", "StepReport"]
@@ -374,7 +374,7 @@ class NipFlow:
         self.problem.A.setNearNullSpace(ns)
 
     def _update_coefficients(self):
-        c = dpc_nodal(self.rho.x.array, self.table)
+        c = dpc_parameters(self.rho.x.array, self.table)
         for k in ("Pa", "A", "A_t", "B"):
             self.coef[k].x.array[:] = getattr(c, k)
 

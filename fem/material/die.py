@@ -10,8 +10,8 @@ so the stress point is the point of the current cap whose normal has (dFc/dq) / 
 gives rho = rho0 exp(-eps_z_total) (logarithmic axial strain), and since all volumetric strain is plastic the cap at
 that state is the table's cap at rho (Pb(ln(rho/rho0))): the strain-path integration collapses to a sequence of
 states, one per density. This module finds the point by bisection on the cap equation written in the form of
-eq. 3.4 (independently of the explicit angle formula of :mod:`fem.material.flow_stress`, which the self-consistency
-case compares with it). Stresses returned (compression positive, Pa):
+eq. 3.4 (independently of the explicit formula of :mod:`fem.dpc.flow_stress`, which the self-consistency case
+compares with it). Stresses returned (compression positive, Pa):
 
     axial stress  sigma_ax  = p + 2 q / 3,     lateral stress sigma_lat = p - q / 3.
 """
@@ -22,8 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fem.material.dpc import ALPHA, _check_alpha, cap_surface_Fc
-from fem.material.tables import DPCTables, MaterialInputError, check_relative_density, load_tables
+from fem.dpc import DPCTable, MaterialInputError, cap_surface_Fc, check_relative_density, dpc_parameters, load_table
 
 __all__ = ["DieCurve", "die_compaction_curve", "density_at_axial_stress", "compare_die_curve", "CONFINED_RATE_RATIO"]
 
@@ -40,23 +39,20 @@ class DieCurve(NamedTuple):
     q: np.ndarray  # Mises stress, Pa
 
 
-def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: float = ALPHA,
-                         rate_ratio: float = CONFINED_RATE_RATIO, axial_rate: float | None = None,
-                         eps0: float = 0.0, c_v: float = 0.0, regularisation: str = "scale") -> DieCurve:
+def die_compaction_curve(rho_values, table: DPCTable | None = None, rate_ratio: float = CONFINED_RATE_RATIO,
+                         axial_rate: float | None = None, eps0: float = 0.0, c_v: float = 0.0) -> DieCurve:
     """Stress state of confined uniaxial compaction at each relative density in ``rho_values`` (see module doc).
 
-    ``rate_ratio`` = eps_q / (-eps_v) of the path (2/3 for the die; 0 gives the hydrostatic path, p = Pb).
-    Regularised model (to compare an FE column that uses eps0 > 0 or c_v > 0 of
-    :func:`fem.material.flow_stress.stress_from_rate`): give the axial strain rate ``axial_rate`` (< 0, 1/s); the
-    stresses become sigma |D| / sqrt(|D|^2 + eps0^2) + c_v B D with |D| = |axial_rate| ("scale"), or use
-    N_reg = sqrt(N^2 + (B eps0)^2) in p = Pa - A^2 eps_v / N, q = B^2 eps_q / N ("support"); die path only."""
-    a = _check_alpha(alpha)
+    ``table``: default the packaged tables (alpha = 0.01). ``rate_ratio`` = eps_q / (-eps_v) of the path (2/3 for
+    the die; 0 gives the hydrostatic path, p = Pb). Regularised model (to compare an FE column that uses eps0 > 0 or
+    c_v > 0 of :func:`fem.dpc.flow_stress.stress_from_rate`): give the axial strain rate ``axial_rate`` (< 0, 1/s);
+    then N = sqrt(N^2 + (B eps0)^2) in p = Pa - A^2 eps_v / N, q = B^2 eps_q / N, plus c_v B D; die path only."""
     if not (np.isfinite(rate_ratio) and rate_ratio >= 0.0):
         raise MaterialInputError(f"rate_ratio = {rate_ratio!r}: must be finite and >= 0")
-    tables = load_tables() if params is None else params
+    tables = load_table() if table is None else table
     rho = check_relative_density(rho_values, "rho_values")
-    par = tables.parameters(rho)
-    c = 1.0 + a - a / np.cos(par.beta)
+    par = dpc_parameters(rho, tables)
+    c = 1.0 + par.alpha - par.alpha / np.cos(par.beta)
     k = (par.R / c) ** 2  # (R/c)^2 of eq. 3.4
 
     def q_cap(p):  # upper branch of Fc = 0 (eq. 3.4) for Pa <= p <= Pb
@@ -73,7 +69,7 @@ def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: flo
             break
     p = 0.5 * (lo + hi)
     q = q_cap(p)
-    resid = cap_surface_Fc(p, q, par, a) / par.Pb
+    resid = cap_surface_Fc(p, q, par) / par.Pb
     if not np.all(np.abs(resid) < 1e-12):
         raise MaterialInputError("die reference: cap point not found to 1e-12 (check the tables)")
     s_ax, s_lat = p + 2.0 * q / 3.0, p - q / 3.0
@@ -83,23 +79,17 @@ def die_compaction_curve(rho_values, params: DPCTables | None = None, alpha: flo
             raise MaterialInputError(f"axial_rate = {axial_rate!r}: must be finite and < 0 (compaction), die path only")
         if not (np.isfinite(eps0) and eps0 >= 0.0 and np.isfinite(c_v) and c_v >= 0.0):
             raise MaterialInputError(f"eps0 = {eps0!r}, c_v = {c_v!r}: both must be finite and >= 0")
-        B = c * par.X
-        if regularisation == "scale":
-            f = abs(rate) / np.hypot(rate, eps0)
-            s_ax, s_lat = s_ax * f, s_lat * f
-        elif regularisation == "support":
-            e_v, e_q = rate, rate_ratio * abs(rate)
-            Nr = np.sqrt((par.R * par.X * e_v) ** 2 + (B * e_q) ** 2 + (B * eps0) ** 2)
-            p_r, q_r = par.Pa - (par.R * par.X) ** 2 * e_v / Nr, B * B * e_q / Nr
-            s_ax, s_lat = p_r + 2.0 * q_r / 3.0, p_r - q_r / 3.0
-        else:
-            raise MaterialInputError(f"regularisation = {regularisation!r}: allowed 'scale', 'support'")
+        B = par.B
+        e_v, e_q = rate, rate_ratio * abs(rate)
+        Nr = np.sqrt((par.A * e_v) ** 2 + (B * e_q) ** 2 + (B * eps0) ** 2)
+        p_r, q_r = par.Pa - par.A ** 2 * e_v / Nr, B * B * e_q / Nr
+        s_ax, s_lat = p_r + 2.0 * q_r / 3.0, p_r - q_r / 3.0
         s_ax = s_ax + c_v * B * abs(rate)
         p, q = (s_ax + 2.0 * s_lat) / 3.0, s_ax - s_lat
     return DieCurve(rho, np.log(tables.rho0 / rho), s_ax, s_lat, p, q)
 
 
-def density_at_axial_stress(axial_stress, params: DPCTables | None = None, alpha: float = ALPHA,
+def density_at_axial_stress(axial_stress, table: DPCTable | None = None,
                             rho_range: tuple[float, float] = (0.30, 0.99)) -> np.ndarray:
     """Inverse of the die curve: relative density reached at compressive axial stress ``axial_stress`` (Pa).
 
@@ -108,7 +98,7 @@ def density_at_axial_stress(axial_stress, params: DPCTables | None = None, alpha
     s = np.asarray(axial_stress, float)
     r0, r1 = float(rho_range[0]), float(rho_range[1])
     grid = np.linspace(r0, r1, 400)
-    ends = die_compaction_curve(grid, params, alpha).axial_stress
+    ends = die_compaction_curve(grid, table).axial_stress
     if not np.all(np.diff(ends) > 0):
         raise MaterialInputError(f"die curve is not increasing in rho over {rho_range}; no unique inverse")
     if np.any(~np.isfinite(s) | (s < ends[0]) | (s > ends[-1])):
@@ -117,29 +107,29 @@ def density_at_axial_stress(axial_stress, params: DPCTables | None = None, alpha
     lo, hi = np.full(s.shape, r0), np.full(s.shape, r1)
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        below = die_compaction_curve(mid, params, alpha).axial_stress < s
+        below = die_compaction_curve(mid, table).axial_stress < s
         lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
     return 0.5 * (lo + hi)
 
 
-def compare_die_curve(rho, axial_stress, params: DPCTables | None = None, alpha: float = ALPHA, **regularised) -> dict:
+def compare_die_curve(rho, axial_stress, table: DPCTable | None = None, **regularised) -> dict:
     """Compare a computed (e.g. FE single-column) density-stress curve with the reference.
 
     rho, axial_stress: matching arrays (compressive axial stress, Pa). ``regularised``: axial_rate, eps0, c_v,
-    regularisation as in :func:`die_compaction_curve`. Returns the max relative stress error at the given densities
+    as in :func:`die_compaction_curve`. Returns the max relative stress error at the given densities
     (``max_rel_stress_error``), the max relative density error at the given stresses on the rate-independent curve
     (``max_rel_density_error``, only for stresses inside the curve over [0.30, 0.99]) and the worst density."""
     rho = check_relative_density(rho)
     s = np.asarray(axial_stress, float)
     if s.shape != rho.shape or not np.all(np.isfinite(s)):
         raise MaterialInputError(f"axial_stress must be finite with the shape of rho {rho.shape}, got {s.shape}")
-    ref = die_compaction_curve(rho, params, alpha, **regularised).axial_stress
+    ref = die_compaction_curve(rho, table, **regularised).axial_stress
     err_s = np.abs(s / ref - 1.0)
     k = int(np.argmax(err_s))
     out = {"max_rel_stress_error": float(err_s[k]), "worst_rho": float(rho[k]), "n": int(rho.size)}
-    lo, hi = die_compaction_curve(np.array([0.30, 0.99]), params, alpha).axial_stress
+    lo, hi = die_compaction_curve(np.array([0.30, 0.99]), table).axial_stress
     inside = (s >= lo) & (s <= hi)
     if np.any(inside) and not regularised:
-        r_ref = density_at_axial_stress(s[inside], params, alpha)
+        r_ref = density_at_axial_stress(s[inside], table)
         out["max_rel_density_error"] = float(np.max(np.abs(rho[inside] / r_ref - 1.0)))
     return out

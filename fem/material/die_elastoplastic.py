@@ -26,8 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fem.material.dpc import ALPHA, CAP, SHEAR, TRANSITION, _check_alpha
-from fem.material.tables import DPCTables, MaterialInputError, load_tables
+from fem.dpc import CAP, SHEAR, TRANSITION, DPCTable, MaterialInputError, load_table
+from fem.material.die import die_compaction_curve
 
 __all__ = ["DieCurveEP", "die_compaction_elastoplastic"]
 
@@ -40,7 +40,7 @@ class DieCurveEP(NamedTuple):
     lateral_stress: np.ndarray  # Pa
     p: np.ndarray  # Pa
     q: np.ndarray  # Pa
-    region: np.ndarray  # -1 elastic step, else dpc.SHEAR / TRANSITION / CAP
+    region: np.ndarray  # -1 elastic step, else fem.dpc SHEAR / TRANSITION / CAP
 
 
 def _interp(x: float, xs: list, ys: list) -> tuple[float, float]:
@@ -69,7 +69,7 @@ def _surface(reg, p, q, d, beta, R, Pa, a):
         S = math.hypot(p - Pa, q - qc)
         if q > qc:
             return S - a * X, (p - Pa) / S, (q - qc) / S, (-(p - Pa) - (q - qc) * w * tb) / S - a * tb
-        sgn = 1.0 if p >= Pa else -1.0  # continuous extension below the centre (as dpc.yield_function)
+        sgn = 1.0 if p >= Pa else -1.0  # continuous extension below the centre (as fem.dpc.yield_function)
         return abs(p - Pa) - a * X + (q - qc), sgn, 1.0, -sgn - a * tb - w * tb
     return q - d - p * tb, -tb, 1.0, 0.0
 
@@ -85,8 +85,8 @@ def _flow_dir(reg, p, q, d, beta, R, Pa, a):
     return f, n_p, n_q, f_Pa, m_p / mm, m_q / mm
 
 
-def die_compaction_elastoplastic(rho_max: float = 0.9, n_steps: int = 20000, params: DPCTables | None = None,
-                                 alpha: float = ALPHA, elastic_scale: float = 1.0, n_out: int = 400,
+def die_compaction_elastoplastic(rho_max: float = 0.9, n_steps: int = 20000, table: DPCTable | None = None,
+                                 elastic_scale: float = 1.0, n_out: int = 400,
                                  start_rho: float | None = None) -> DieCurveEP:
     """Integrate the die path from the stress-free state at rho0 up to the total density ``rho_max``.
 
@@ -94,10 +94,11 @@ def die_compaction_elastoplastic(rho_max: float = 0.9, n_steps: int = 20000, par
     stress of :func:`fem.material.die.die_compaction_curve`): skips the initial shear-line phase, so that a large
     ``elastic_scale`` tests the rigid-plastic limit.
 
-    ``elastic_scale`` multiplies E (a large value approaches the rigid-plastic limit of :mod:`fem.material.die`);
-    ``n_steps`` equal increments of log strain; about ``n_out`` states are returned."""
-    a = _check_alpha(alpha)
-    T = load_tables() if params is None else params
+    ``table``: default the packaged tables (alpha = 0.01). ``elastic_scale`` multiplies E (a large value approaches
+    the rigid-plastic limit of :mod:`fem.material.die`); ``n_steps`` equal increments of log strain; about ``n_out``
+    states are returned."""
+    T = load_table() if table is None else table
+    a = T.alpha
     if not (np.isfinite(rho_max) and T.rho0 < rho_max < 1.0):
         raise MaterialInputError(f"rho_max = {rho_max!r}: must be in ({T.rho0}, 1)")
     if not (np.isfinite(elastic_scale) and elastic_scale > 0):
@@ -134,11 +135,9 @@ def die_compaction_elastoplastic(rho_max: float = 0.9, n_steps: int = 20000, par
     out_every = max(n_steps // max(int(n_out), 1), 1)
     p = q = vp = e = 0.0
     if start_rho is not None:
-        from fem.material.die import die_compaction_curve
-
         if not (T.rho0 <= start_rho < rho_max):
             raise MaterialInputError(f"start_rho = {start_rho!r}: must be in [{T.rho0}, rho_max)")
-        c0 = die_compaction_curve(start_rho, T, a)
+        c0 = die_compaction_curve(start_rho, T)
         p, q, vp = float(c0.p), float(c0.q), math.log(start_rho / T.rho0)
         e = vp
         de = (e_max - e) / n_steps

@@ -34,7 +34,8 @@ def test_bad_settings_name_the_parameter():
 
 
 def test_overfeed_is_reported_before_solving():
-    from fem.flow import NipFlow, table_from_material
+    from fem.dpc import load_table
+    from fem.flow import NipFlow
     from fem.stage import uniform_inlet
     from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh
     geo = NipGeometry(z_in=0.19)
@@ -42,7 +43,7 @@ def test_overfeed_is_reported_before_solving():
     # ribbon density 1.2 needed at the roll speed: impossible
     a_in = float(geo.area(geo.z_in))
     U = 1.2 * geo.gap * geo.w_roll * 0.63 * geo.radius / (0.3 * a_in)
-    fl = NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24), table_from_material(), uniform_inlet(U))
+    fl = NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24), load_table(), uniform_inlet(U))
     with pytest.raises(InletOverfeedError, match=r"ribbon density of 1\.[0-9]+ .*ceiling 0.99"):
         fl.check_feed([0.0])
     assert not fl.started

@@ -12,7 +12,8 @@ import pytest
 
 pytest.importorskip("dolfinx_solver")
 
-from fem.flow import FlowSettings, NipFlow, table_from_material  # noqa: E402
+from fem.dpc import load_table  # noqa: E402
+from fem.flow import FlowSettings, NipFlow  # noqa: E402
 from fem.stage import uniform_inlet  # noqa: E402
 from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh  # noqa: E402
 
@@ -25,7 +26,7 @@ OMEGA = 40.0 * 2 * math.pi / 60
 def _first_solve(v0_rel):
     mesh, ft = build_nip_mesh(GEO, NipMeshParams(n_z=8, n_y=3, n_x=2))
     s = FlowSettings(omega_roll=OMEGA, degree_u=1, dt=0.3125 / 24, rate0_rel=3e-2, v0_rel=v0_rel, mu_seal=0.0)
-    fl = NipFlow(mesh, ft, GEO, s, table_from_material(), uniform_inlet(0.02))
+    fl = NipFlow(mesh, ft, GEO, s, load_table(), uniform_inlet(0.02))
     fl.initialise(0.0)
     return fl
 

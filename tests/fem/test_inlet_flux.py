@@ -15,7 +15,8 @@ import pytest
 pytest.importorskip("dolfinx_solver")
 
 from coarse_grain.keys import InletInterpolator  # noqa: E402
-from fem.flow import FlowSettings, NipFlow, table_from_material  # noqa: E402
+from fem.dpc import load_table  # noqa: E402
+from fem.flow import FlowSettings, NipFlow  # noqa: E402
 from fem.flow.solver import inlet_quadrature  # noqa: E402
 from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh  # noqa: E402
 
@@ -63,7 +64,7 @@ def _fem_rates(inlet):
     out = []
     for mp in MESHES:
         mesh, ft = build_nip_mesh(GEO, mp)
-        fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05, degree_u=1), table_from_material(), inlet)
+        fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05, degree_u=1), load_table(), inlet)
         out.append((fl.inlet_rate(0.0), fl.inlet_flux_nodal))
     return np.array(out)
 
@@ -103,7 +104,7 @@ def test_inlet_flux_is_the_fields_integral_on_every_mesh(patch):
 def _solve_first(inlet, components):
     mesh, ft = build_nip_mesh(GEO, MESHES[0])
     fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05, degree_u=1, inlet_components=components),
-                 table_from_material(), inlet)
+                 load_table(), inlet)
     fl.initialise(0.0)
     return fl
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_ivp
 
+from fem.dpc import load_table
 from fem.johanson import (JohansonInputError, K_from_die_curve, delta_from_beta, johanson_inputs_from_dpc,
                           johanson_nu, johanson_rolling, nip_angle, nip_gradient, nip_pressure, roll_force_torque,
                           slip_gradient, slip_pressure)
@@ -172,15 +173,16 @@ def test_delta_is_taken_in_the_slip_region_by_default():
     """δ acts only in Johanson's slip region (J1 and ν), where his powder stays at ρ_α: by default δ comes from
     β(ρ_α), not from the mean of β over the nip region's densities; "mean" keeps the older choice."""
     from fem.johanson import johanson_for_dpc
-    from fem.material.tables import load_tables
 
-    tables = load_tables()
-    beta_lo = float(np.ravel(tables.friction_angle_beta(np.array([0.30])))[0])
+    tables = load_table()
+    assert tables.rho_dpc[0] == pytest.approx(0.30)
+    beta_lo = float(tables.beta[0])
     slip = johanson_inputs_from_dpc(0.30, 0.80)
     mean = johanson_inputs_from_dpc(0.30, 0.80, delta_at="mean")
     assert slip["delta"] == pytest.approx(float(delta_from_beta(beta_lo)), rel=1e-14)
     rho = np.exp(np.linspace(math.log(0.30), math.log(0.80), 200))
-    assert mean["delta"] == pytest.approx(float(delta_from_beta(np.mean(tables.friction_angle_beta(rho)))), rel=1e-14)
+    beta_mean = float(np.mean(np.interp(rho, tables.rho_dpc, tables.beta)))
+    assert mean["delta"] == pytest.approx(float(delta_from_beta(beta_mean)), rel=1e-14)
     assert slip["K"] == mean["K"] and slip["beta_mean"] == mean["beta_mean"]
     res, info = johanson_for_dpc(D, S, W, 1.0, rho_feed=0.30)
     assert info["delta"] == pytest.approx(slip["delta"], rel=1e-14) and info["delta_at"] == "slip"

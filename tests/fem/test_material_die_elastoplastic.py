@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fem.material import MaterialInputError
+from fem.dpc import MaterialInputError
 from fem.material.die import die_compaction_curve
 from fem.material.die_elastoplastic import die_compaction_elastoplastic
 

@@ -5,15 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from fem.material import MaterialInputError, load_tables
+from fem.dpc import (CAP, SHEAR, TRANSITION, MaterialInputError, apex_pressure, cap_surface_Fc, dpc_parameters,
+                     flow_direction, load_table, region, stress_from_rate, stress_invariants, surface_point, surface_q,
+                     transition_tangent_point, yield_function)
+from fem.material import compare_die_curve
 from fem.material.die import density_at_axial_stress, die_compaction_curve
-from fem.material.dpc import (CAP, SHEAR, TRANSITION, apex_pressure, cap_top_B, region, stress_invariants,
-                              surface_q, transition_tangent_point, yield_function)
-from fem.material.flow_stress import (flow_direction, flow_surface_axes, stress_from_rate, surface_point,
-                                      yield_stress)
 from fem.verify_material import run_cases
 
-T = load_tables()
+T = load_table()
 CASES = run_cases(quick=True)
 
 
@@ -39,7 +38,7 @@ def test_invariants_of_uniaxial_and_hydrostatic_stress():
 
 
 def test_regions_and_composite_surface_shape():
-    par = T.parameters(0.7)
+    par = dpc_parameters(0.7)
     p_t, q_t = transition_tangent_point(par)
     assert p_t < par.Pa
     assert region(np.array([0.0, 0.5 * (p_t + par.Pa), par.Pa, par.Pb]), par).tolist() == [SHEAR, TRANSITION, CAP,
@@ -49,7 +48,7 @@ def test_regions_and_composite_surface_shape():
     np.testing.assert_allclose(yield_function(p, q, par) / par.X, 0.0, atol=1e-12)
     assert q[0] == pytest.approx(0.0, abs=1e-6) and q[-1] == pytest.approx(0.0, abs=1e-3)
     top = float(surface_q(par.Pa, par))
-    assert top == pytest.approx(float(cap_top_B(par)), rel=1e-12) and np.max(q) <= top  # maximum at (Pa, B)
+    assert top == pytest.approx(float(par.B), rel=1e-12) and np.max(q) <= top  # maximum at (Pa, B)
     # the composite surface is concave in p (convex yield region): second differences <= 0
     assert np.max(np.diff(q, 2)) <= 1e-9 * float(par.X)
     with pytest.raises(MaterialInputError, match="p ="):
@@ -61,11 +60,12 @@ def test_flow_map_homogeneous_regularised_and_safe_at_rest():
     D = rng.normal(size=(50, 3, 3)) * 1e-2
     s1 = stress_from_rate(D, 0.6)
     np.testing.assert_allclose(stress_from_rate(7.3 * D, 0.6), s1, rtol=1e-12, atol=1e-6)  # degree 0
-    eps0 = 2e-3
-    n = np.sqrt(np.einsum("kij,kij->k", 0.5 * (D + D.transpose(0, 2, 1)), 0.5 * (D + D.transpose(0, 2, 1))))
-    np.testing.assert_allclose(stress_from_rate(D, 0.6, eps0=eps0),
-                               s1 * (n / np.sqrt(n * n + eps0 * eps0))[:, None, None], rtol=1e-12, atol=1e-6)
-    assert np.all(stress_from_rate(np.zeros((3, 3)), 0.6, eps0=eps0) == 0.0)
+    # eps0 -> 0 recovers the rate-independent stress, at rest it is -Pa I (inside the yield surface)
+    scale = float(dpc_parameters(0.6).Pb)
+    errs = [np.max(np.abs(stress_from_rate(D, 0.6, eps0=e) - s1)) / scale for e in (1e-4, 1e-5)]
+    assert errs[1] < 1e-3 and errs[1] < 0.2 * errs[0]
+    np.testing.assert_allclose(stress_from_rate(np.zeros((3, 3)), 0.6, eps0=2e-3),
+                               -float(dpc_parameters(0.6).Pa) * np.eye(3), rtol=1e-14)
     with pytest.raises(MaterialInputError, match="eps0"):
         stress_from_rate(np.zeros((3, 3)), 0.6)
     with pytest.raises(MaterialInputError, match="eps0"):
@@ -73,7 +73,7 @@ def test_flow_map_homogeneous_regularised_and_safe_at_rest():
     with pytest.raises(MaterialInputError, match="rho"):
         stress_from_rate(D, 1.5)
     # Perzyna-like term adds c_v B D
-    B = float(flow_surface_axes(T.parameters(0.6))[3])
+    B = float(dpc_parameters(0.6).B)
     np.testing.assert_allclose(stress_from_rate(D, 0.6, c_v=0.1) - s1,
                                0.1 * B * 0.5 * (D + D.transpose(0, 2, 1)), rtol=1e-9, atol=1e-6)
 
@@ -84,25 +84,24 @@ def test_flow_map_monotone_and_dissipative():
     D1 = D1 + D1.transpose(0, 2, 1)
     D2 = D2 + D2.transpose(0, 2, 1)
     rho = 0.55
-    s1, s2 = yield_stress(D1, rho), yield_stress(D2, rho)
-    scale = float(T.parameters(rho).Pb)
+    s1, s2 = stress_from_rate(D1, rho), stress_from_rate(D2, rho)
+    scale = float(dpc_parameters(rho).Pb)
     mono = np.einsum("kij,kij->k", s1 - s2, D1 - D2) / scale
     assert np.min(mono) >= -1e-12
     assert np.min(np.einsum("kij,kij->k", s1, D1)) > 0.0  # positive plastic dissipation
 
 
 def test_surface_point_inverse_and_branch_geometry():
-    par = T.parameters(np.array([0.3, 0.5, 0.8, 0.95]))
+    par = dpc_parameters(np.array([0.3, 0.5, 0.8, 0.95]))
     for phi in np.linspace(0.0, math.pi, 181):
         ev, eq = -math.cos(phi), math.sin(phi)
         p, q = surface_point(ev, eq, par)
         n_p, n_q = flow_direction(p, q, par)
         np.testing.assert_allclose(n_p, -ev, atol=1e-12)
         np.testing.assert_allclose(n_q, eq, atol=1e-12)
-    Pa, A_c, A_s, B = flow_surface_axes(par)
     p, q = surface_point(0.0, 1.0, par)  # isochoric: cap top, shared with DPC eqs. 3.4/3.5
     np.testing.assert_allclose(p, par.Pa, rtol=1e-14)
-    np.testing.assert_allclose(q, cap_top_B(par), rtol=1e-14)
+    np.testing.assert_allclose(cap_surface_Fc(p, q, par) / par.X, 0.0, atol=1e-14)  # on the cap of eq. 3.4
     p, q = surface_point(1.0, 0.0, par)  # pure dilation: the DPC apex
     np.testing.assert_allclose(p, apex_pressure(par), rtol=1e-12, atol=1e-9 * float(np.max(par.Pa)))
     p, q = surface_point(-1.0, 0.0, par)  # pure compaction: cap foot Pb
@@ -115,7 +114,7 @@ def test_die_curve_increasing_and_hydrostatic_limit():
     assert np.all(np.diff(c.axial_stress) > 0) and np.all(c.lateral_stress < c.axial_stress)
     np.testing.assert_allclose(c.axial_strain, -np.log(rho / 0.3))
     h = die_compaction_curve(rho, rate_ratio=0.0)
-    np.testing.assert_allclose(h.p, T.Pb_of_rho(rho), rtol=1e-13)
+    np.testing.assert_allclose(h.p, np.interp(np.log(rho / 0.3), T.eps_pl, T.Pb), rtol=1e-13)  # table rows
     r = density_at_axial_stress(c.axial_stress[[10, 150, 290]])
     np.testing.assert_allclose(r, rho[[10, 150, 290]], rtol=1e-12)
     with pytest.raises(MaterialInputError, match="axial_stress"):
@@ -139,8 +138,9 @@ def test_support_regularisation_is_a_smooth_potential_gradient():
     D = rng.normal(size=(200, 3, 3)) * 0.05
     D = 0.5 * (D + D.transpose(0, 2, 1))
     rho, eps0 = 0.62, 0.01
-    sig = stress_from_rate(D, rho, eps0=eps0, regularisation="support")
-    Pa, A_c, A_s, B = (float(v) for v in flow_surface_axes(T.parameters(rho)))
+    sig = stress_from_rate(D, rho, eps0=eps0)
+    par = dpc_parameters(rho)
+    Pa, A_c, A_s, B = (float(v) for v in (par.Pa, par.A, par.A_t, par.B))
 
     def phi(Dk):  # -Pa eps_v + sqrt((A eps_v)^2 + (B eps_q)^2 + (B eps0)^2)
         ev = np.trace(Dk)
@@ -155,26 +155,13 @@ def test_support_regularisation_is_a_smooth_potential_gradient():
             E[i, j] = E[j, i] = 1.0
             dphi = (phi(D[k] + h * E) - phi(D[k] - h * E)) / (2 * h)
             assert dphi == pytest.approx(float(np.sum(sig[k] * E)), rel=1e-5, abs=1e-6 * B)
-    np.testing.assert_allclose(stress_from_rate(np.zeros((3, 3)), rho, eps0=eps0, regularisation="support"),
-                               -Pa * np.eye(3), rtol=1e-14)
-    c = die_compaction_curve(np.array([rho]), axial_rate=-0.02, eps0=eps0, regularisation="support")
-    s = stress_from_rate(np.diag([0.0, 0.0, -0.02]), rho, eps0=eps0, regularisation="support")
+    c = die_compaction_curve(np.array([rho]), axial_rate=-0.02, eps0=eps0)
+    s = stress_from_rate(np.diag([0.0, 0.0, -0.02]), rho, eps0=eps0)
     assert c.axial_stress[0] == pytest.approx(-s[2, 2], rel=1e-12)
     assert c.lateral_stress[0] == pytest.approx(-s[0, 0], rel=1e-12)
 
 
-def test_dpc_breakpoints_dict_for_the_ufl_mirror():
-    from fem.material import dpc_breakpoints
-
-    b = dpc_breakpoints()
-    assert set(b) == {"rho", "d", "beta", "R", "eps_v", "Pb", "rho0", "alpha"}
-    np.testing.assert_array_equal(b["Pb"], T.Pb)
-    assert b["alpha"] == 0.01 and b["rho0"] == 0.30
-
-
 def test_compare_die_curve_detects_a_one_percent_offset():
-    from fem.material import compare_die_curve
-
     rho = np.linspace(0.35, 0.9, 12)
     exact = die_compaction_curve(rho).axial_stress
     assert compare_die_curve(rho, exact)["max_rel_stress_error"] < 1e-12
@@ -188,7 +175,7 @@ def test_yield_function_sign_inside_every_band():
     """Points strictly inside the DPC region are negative in every pressure band, also below the small transition
     circle (p_t <= p < Pa, q small), and points outside are positive."""
     for rho in (0.3, 0.6, 0.9):
-        par = T.parameters(rho)
+        par = dpc_parameters(rho)
         p = np.linspace(float(apex_pressure(par)) * 0.999, float(par.Pb) * 0.999, 4001)
         qs = surface_q(p, par)
         assert np.all(yield_function(p, 0.5 * qs, par) < 0)

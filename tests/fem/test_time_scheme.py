@@ -57,14 +57,15 @@ pytest.importorskip("dolfinx_solver")
 
 
 def _quick_flow(scheme="bdf2"):
-    from fem.flow import FlowSettings, NipFlow, table_from_material
+    from fem.dpc import load_table
+    from fem.flow import FlowSettings, NipFlow
     from fem.stage import uniform_inlet
     from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh
     geo = NipGeometry(z_in=0.19)
     mesh, ft = build_nip_mesh(geo, NipMeshParams(n_z=6, n_y=2, n_x=3))
     a_in = float(geo.area(geo.z_in))
     U = 0.6 * geo.gap * geo.w_roll * 0.63 * geo.radius / (0.3 * a_in)
-    return NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24, degree_u=1, time_scheme=scheme), table_from_material(),
+    return NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24, degree_u=1, time_scheme=scheme), load_table(),
                    uniform_inlet(U))
 
 

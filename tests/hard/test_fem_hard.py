@@ -16,7 +16,8 @@ import pytest
 
 pytest.importorskip("dolfinx_solver")
 
-from fem.flow import FlowSettings, InletOverfeedError, dpc_nodal, table_from_material  # noqa: E402
+from fem.dpc import dpc_parameters, load_table  # noqa: E402
+from fem.flow import FlowSettings, InletOverfeedError  # noqa: E402
 from fem.stage import FEMSettings, _default_speed, run_settings, uniform_inlet  # noqa: E402
 from meshes.nip_mesh import NipGeometry, NipMeshParams  # noqa: E402
 
@@ -54,7 +55,7 @@ def test_density_approaching_one_stays_below_the_ceiling_and_clipping_is_reporte
     above the one of a ρ_in = 0.3 feed; the mass pressed past the ceiling moves to the neighbours where they have
     room (the default ceiling_mode "conserve"), the rest is clipped, counted, and the mass the clip removes is
     reported; with ceiling_mode "clip" more is removed."""
-    p = dpc_nodal(np.array([0.9, 0.99, 0.9999]), table_from_material())
+    p = dpc_parameters(np.array([0.9, 0.99, 0.9999]), load_table())
     assert np.all(np.isfinite(p.Pb)) and np.all(np.diff(p.Pb) > 0) and np.all(p.B > 0)
     dense = run_settings(_settings(rho_in=0.95, rho_ceiling=0.9999, target=0.99), uniform_inlet(
         _default_speed(_settings(rho_in=0.95, rho_ceiling=0.9999, target=0.99))))
