@@ -1,4 +1,4 @@
-"""Verification cases of the FEM material point and the die reference (merged by the lead into `rollcomp verify fem`).
+"""Verification cases of the DPC material (fem.dpc) and the die reference (part of `rollcomp verify fem`).
 
 Every case returns the dict of the verification interface: name, quantity, unit, expected, measured, rel_error,
 tolerance, passed, parameters. ``expected`` comes from the raw table rows (interpolated here by hand, not by
