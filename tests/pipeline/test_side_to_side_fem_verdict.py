@@ -22,10 +22,17 @@ import h5py  # noqa: F401  -- before dolfinx: the dolfinx wheel's HDF5 breaks a 
 import numpy as np
 import pytest
 import yaml
+from matplotlib.figure import Figure
 from scipy import stats
 
+import pipeline.figures as F
+from fem.side_to_side import verdict
+from fem.stage import run as fem_run
 from pipeline.contracts.inlet_fields import InletFields, InletHarmonics, write_inlet_fields
+from pipeline.report import write_report
 from pipeline.scene import parse_scene
+
+pytestmark = pytest.mark.slow      # six FEM runs of the tiny nip
 
 ROOT = Path(__file__).resolve().parents[2]
 G = 2               # jackknife replicates: the least the noise band takes
@@ -78,7 +85,6 @@ def inlet_file(path, scene, a: float, seed: int = 5):
 @pytest.fixture(scope="module", params=list(CASES))
 def run(request, tmp_path_factory):
     """(case, scene, results root, FEM metrics) of one case's FEM run."""
-    from fem.stage import run as fem_run
     scene = tiny_scene()
     root = tmp_path_factory.mktemp(request.param)
     inlet_file(root / "inlet_fields.h5", scene, CASES[request.param])
@@ -106,10 +112,6 @@ def _band_half_width(collection, times):
 
 
 def test_fig3_15_difference_panel_is_drawn_from_the_metrics(run, monkeypatch):
-    from matplotlib.figure import Figure
-
-    import pipeline.figures as F
-    from fem.side_to_side import verdict
     case, scene, root, m = run
     drawn, save = [], Figure.savefig
 
@@ -140,7 +142,6 @@ def test_fig3_15_difference_panel_is_drawn_from_the_metrics(run, monkeypatch):
 
 
 def test_report_paragraph_follows_the_verdict(run):
-    from pipeline.report import write_report
     case, scene, root, m = run
     text = write_report(scene, root).read_text()
     para = text.split("## Against the thesis (chapter 3.5.2)", 1)[1].split("\n## ", 1)[0]
