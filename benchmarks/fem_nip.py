@@ -34,7 +34,8 @@ def one(refine: float, degree: int, solver: str, steps: int) -> dict:
 
     geo = NipGeometry(z_in=0.19)
     mp = NipMeshParams(n_z=6, n_y=2, n_x=3, refine=refine)
-    st = FEMSettings(geometry=geo, mesh=mp, flow=FlowSettings(dt=1.25 / 24, degree_u=degree, linear_solver=solver))
+    flow = FlowSettings(dt=1.25 / 24, velocity_degree=degree, linear_solver=solver)
+    st = FEMSettings(geometry=geo, mesh=mp, flow=flow)
     comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
     mesh, ft = build_nip_mesh(geo, mp, comm)

@@ -15,11 +15,14 @@ import json
 import math
 import os
 import re
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import h5py  # noqa: F401  -- before dolfinx: the dolfinx wheel's HDF5 breaks a later h5py import
 import numpy as np
+
+from fem.flow.settings import _RANGES, SCENE_DEVICE, SCENE_FEM, FlowSettings
+from meshes.nip_mesh import NipGeometry, NipMeshParams
 
 __all__ = ["FEMSettings", "settings_from_scene", "preflight", "run", "run_settings", "uniform_inlet",
            "periodic_inlet", "FEMInputError", "SCENE_KEYS"]
@@ -37,21 +40,14 @@ RATE0_REL_MIN = 3e-2     # smallest ε̇_0 / ε̇_ref the scene adaptor passes o
 PERIODIC_RUN = 2         # consecutive periods that must meet the periodic criterion
 PERIODIC_MIN_PERIODS = PERIODIC_RUN + 1   # the first period has no recorded start, so no budget
 
-#: names of FlowSettings, FEMSettings, NipGeometry and NipMeshParams -> the scene keys they are made from
+#: names of FlowSettings, FEMSettings, NipGeometry and NipMeshParams that are not a key of the scene's fem section ->
+#: the scene keys they are made from (every other name is the fem key of that name)
 SCENE_KEYS = {
-    "omega_roll": "device.rolls.omega_rpm", "mu_roll": "fem.roll_friction", "mu_seal": "fem.seal_friction",
-    "rho_in": "fem.inlet_density", "rho_ceiling": "fem.density_ceiling", "rate0_rel": "fem.strain_rate_reg",
-    "cv_rel": "fem.viscosity_rel", "v0_rel": "fem.friction_smoothing_rel", "degree_u": "fem.velocity_degree",
-    "dt": "fem.steps_per_period", "outlet": "fem.outlet", "inlet_components": "fem.inlet_components",
-    "ceiling_mode": "fem.ceiling_mode", "period": "device.screw.omega_rpm", "t_end": "fem.n_periods",
-    "t_max": "fem.max_periods", "periodic_tol": "fem.periodic_tolerance",
-    "periodic_map_tol": "fem.periodic_map_tolerance", "z_cg": "device.planes.z1", "time_scheme": "fem.time_scheme",
-    "extrapolate_velocity": "fem.velocity_extrapolation",
-    "ribbon_density_target": "fem.ribbon_density_target", "trace_offset": "fem.trace_offset", "alpha": "fem.alpha",
-    "uniform_velocity": "fem.uniform_inlet_velocity", "d_roll": "device.rolls.diameter", "w_roll": "device.rolls.width",
-    "gap": "device.rolls.gap_fem", "w_chamber": "device.chamber.width", "z_in": "device.planes.z1",
-    "z_gap": "device.planes.z4", "n_z": "fem.mesh.size", "n_y": "fem.mesh.refinement", "n_x": "fem.mesh.size",
-    "cell": "fem.mesh.cell",
+    "omega_roll": "device.rolls.omega_rpm", "dt": "fem.steps_per_period", "period": "device.screw.omega_rpm",
+    "t_end": "fem.n_periods", "t_max": "fem.max_periods", "z_cg": "device.planes.z1", "d_roll": "device.rolls.diameter",
+    "w_roll": "device.rolls.width", "gap": "device.rolls.gap_fem", "w_chamber": "device.chamber.width",
+    "z_in": "device.planes.z1", "z_gap": "device.planes.z4", "n_z": "fem.mesh.size", "n_y": "fem.mesh.refinement",
+    "n_x": "fem.mesh.size", "cell": "fem.mesh.cell",
 }
 _NAME = re.compile(r"\b(?:(FlowSettings|FEMSettings|NipGeometry|NipMeshParams)\.)?(\w+)\b")
 
@@ -60,7 +56,8 @@ def _scene_message(msg: str) -> str:
     """An internal settings message with each settings name replaced by its scene key (a bare name only if it has an
     underscore, so that words such as "gap" stay words)."""
     def sub(m):
-        key = SCENE_KEYS.get(m.group(2))
+        name = m.group(2)
+        key = SCENE_KEYS.get(name) or (f"fem.{name}" if name in type(SCENE_FEM).model_fields else None)
         return key if key and (m.group(1) or "_" in m.group(2)) else m.group(0)
     msg = _NAME.sub(sub, msg)
     m = re.match(r"([\w.]+) = (.+?):? (must|allowed|at least)(.*)$", msg, re.S)
@@ -76,7 +73,6 @@ def _gap_angle_floor(scene) -> float:
 def _scene_problems(scene) -> list[str]:
     """The scene values the FEM settings refuse, in the scene's keys and units (ranges of fem/flow/settings.py and
     FEMSettings that are narrower than the scene schema's)."""
-    from fem.flow.settings import _RANGES
 
     dev, fs, eff = scene.device, scene.fem, scene.effects.fem
     out = []
@@ -85,11 +81,11 @@ def _scene_problems(scene) -> list[str]:
         out.append(f"device.rolls.omega_rpm: got {dev.rolls.omega_rpm!r}; the FEM needs turning rolls, allowed "
                    f"{lo * 60 / (2 * math.pi):.3g} ... {hi * 60 / (2 * math.pi):.4g} rpm")
     for key, on in (("roll_friction", eff.roll_friction), ("seal_friction", eff.seal_friction)):
-        lo, hi = _RANGES["mu_roll"][:2]
+        lo, hi = _RANGES["roll_friction"][:2]
         if on == "coulomb" and not lo <= getattr(fs, key) <= hi:
             out.append(f"fem.{key}: got {getattr(fs, key)!r}; the FEM allows {lo} ... {hi} (Coulomb μ)")
-    lo, hi = _RANGES["rho_in"][:2]
-    floor = 0.05    # FlowSettings.rho_floor, the lower clip of the relative density
+    lo, hi = _RANGES["inlet_density"][:2]
+    floor = FlowSettings.density_floor
     if not max(lo, floor) < fs.inlet_density <= hi:
         out.append(f"fem.inlet_density: got {fs.inlet_density!r}; the FEM allows above {max(lo, floor)} (its lower "
                    f"density clip) up to {hi}")
@@ -133,38 +129,30 @@ def _scene_problems(scene) -> list[str]:
 
 @dataclass(frozen=True)
 class FEMSettings:
-    """Everything the FEM stage needs (SI units)."""
-    geometry: "object" = None            # meshes.nip_mesh.NipGeometry
-    mesh: "object" = None                # meshes.nip_mesh.NipMeshParams
-    flow: "object" = None                # fem.flow.FlowSettings
-    period: float = 1.25                 # s, screw period T_S (for the phase of a periodic inlet)
-    t_end: float = 5.0                   # s, simulated time (the least, when t_max is set)
+    """Everything the FEM stage needs (SI units); a field named like a key of the scene's fem section is that key."""
+    geometry: NipGeometry = field(default_factory=NipGeometry)
+    mesh: NipMeshParams = field(default_factory=NipMeshParams)
+    flow: FlowSettings = field(default_factory=FlowSettings)
+    period: float = SCENE_DEVICE.screw.period        # s, screw period T_S (for the phase of a periodic inlet)
+    t_end: float = SCENE_FEM.n_periods * SCENE_DEVICE.screw.period   # s, simulated time (the least, with t_max)
     t_max: float | None = None           # s, march past t_end until the periodic state (storage criterion), up to this
-    periodic_tol: float = 0.01           # periodic state: |d/dt ∫ρ| over the last period below this × the inflow
+    periodic_tolerance: float = SCENE_FEM.periodic_tolerance
     record_from: float = 0.0             # s, first recorded time
     n_x_out: int = 21                    # output grid across the width
     n_angle_out: int = 25                # output grid over the roll angle
-    uniform_velocity: float | None = None  # m/s, uniform inlet speed (None: from ribbon_density_target)
-    ribbon_density_target: float = 0.6   # ribbon density the default uniform inlet speed aims at (mass balance)
-    trace_offset: float = 0.005          # m, A and B from the seals
+    uniform_inlet_velocity: float | None = SCENE_FEM.uniform_inlet_velocity   # m/s (None: from ribbon_density_target)
+    ribbon_density_target: float = SCENE_FEM.ribbon_density_target
+    trace_offset: float = SCENE_FEM.trace_offset   # m, A and B from the seals
     fields_every: int = 6                # write the field files every n steps (0: only the last)
-    alpha: float = 0.01                  # DPC transition parameter α (eq. 3.4, 3.5)
+    alpha: float = SCENE_FEM.alpha       # DPC transition parameter α (eq. 3.4, 3.5)
     z_cg: float | None = None            # m, the CG plane the feed is given on (None: the inlet plane itself)
-    periodic_map_tol: float = 0.01       # periodic state: the ribbon map changes by less than this between periods
-    notes: tuple = ()                    # adaptor notes (e.g. a clipped regularisation), copied to metrics.json
+    periodic_map_tolerance: float = SCENE_FEM.periodic_map_tolerance
+    notes: tuple = ()                    # adaptor notes (e.g. a raised regularisation), copied to metrics.json
 
     def __post_init__(self):
-        from fem.flow import FlowSettings
-        from meshes.nip_mesh import NipGeometry, NipMeshParams
-        if self.geometry is None:
-            object.__setattr__(self, "geometry", NipGeometry())
-        if self.mesh is None:
-            object.__setattr__(self, "mesh", NipMeshParams())
-        if self.flow is None:
-            object.__setattr__(self, "flow", FlowSettings())
         for name, lo, hi in (("period", 1e-4, 1e4), ("t_end", 1e-6, 1e5), ("ribbon_density_target", 0.05, 0.99),
-                             ("trace_offset", 0.0, 1.0), ("periodic_tol", 1e-9, 1.0),
-                             ("periodic_map_tol", 1e-9, 1.0)):
+                             ("trace_offset", 0.0, 1.0), ("periodic_tolerance", 1e-9, 1.0),
+                             ("periodic_map_tolerance", 1e-9, 1.0)):
             v = getattr(self, name)
             if not (np.isfinite(v) and lo <= v <= hi):
                 raise FEMInputError(f"FEMSettings.{name} = {v!r}: allowed {lo} ... {hi}")
@@ -197,10 +185,11 @@ def settings_from_scene(scene) -> FEMSettings:
         raise FEMInputError(_scene_message(str(exc))) from None
 
 
-def _settings_from_scene(scene) -> FEMSettings:
-    from fem.flow import FlowSettings
-    from meshes.nip_mesh import NipGeometry, NipMeshParams
+#: the FlowSettings fields that are keys of the scene's fem section, copied by name
+_FLOW_KEYS = tuple(f.name for f in fields(FlowSettings) if f.name in type(SCENE_FEM).model_fields)
 
+
+def _settings_from_scene(scene) -> FEMSettings:
     dev = scene.device
     r, pl, fs = dev.rolls, dev.planes, scene.fem
     geo = NipGeometry(d_roll=r.diameter, w_roll=r.width, gap=r.gap_fem, w_chamber=dev.chamber.width,
@@ -209,29 +198,24 @@ def _settings_from_scene(scene) -> FEMSettings:
     h_gap = fs.mesh.size * fs.mesh.refinement
     mp = NipMeshParams(n_z=max(4, math.ceil((geo.z_gap - geo.z_in) / h)), n_y=max(2, math.ceil(geo.gap / h_gap)),
                        n_x=max(2, math.ceil(geo.w_roll / h)), cell=fs.mesh.cell)
-    period = 2 * math.pi / dev.screw.omega if hasattr(dev.screw, "omega") else 60.0 / dev.screw.omega_rpm
+    period = dev.screw.period
     eff = scene.effects.fem
-    v_roll = r.omega * r.diameter / 2
-    rate_ref = v_roll / r.gap_fem
-    r0 = min(max(fs.strain_rate_reg / rate_ref, RATE0_REL_MIN), 1.0)
+    rate_ref = r.omega * r.diameter / 2 / r.gap_fem
+    eps0 = min(max(fs.strain_rate_reg, RATE0_REL_MIN * rate_ref), rate_ref)
     notes = ()
-    if r0 * rate_ref != fs.strain_rate_reg:
-        notes = (f"fem.strain_rate_reg = {fs.strain_rate_reg} 1/s raised to {r0 * rate_ref:.4g} 1/s "
-                 f"({r0:.3g} x the process rate {rate_ref:.4g} 1/s): the staggered Newton scheme is only measured "
-                 f"to converge down to {RATE0_REL_MIN} x the process rate",)
-    flow = FlowSettings(omega_roll=r.omega, mu_roll=fs.roll_friction if eff.roll_friction == "coulomb" else 0.0,
-                        mu_seal=fs.seal_friction if eff.seal_friction == "coulomb" else 0.0,
-                        rho_in=fs.inlet_density, rate0_rel=r0, rate0_start_rel=1.0, dt=period / fs.steps_per_period,
-                        cv_rel=fs.viscosity_rel, v0_rel=fs.friction_smoothing_rel, degree_u=int(fs.velocity_degree),
-                        outlet=fs.outlet, inlet_components=fs.inlet_components,
-                        rho_ceiling=fs.density_ceiling, ceiling_mode=fs.ceiling_mode, time_scheme=fs.time_scheme,
-                        extrapolate_velocity=fs.velocity_extrapolation)
+    if eps0 != fs.strain_rate_reg:
+        notes = (f"fem.strain_rate_reg = {fs.strain_rate_reg} 1/s raised to {eps0:.4g} 1/s "
+                 f"({eps0 / rate_ref:.3g} x the process rate {rate_ref:.4g} 1/s): the staggered Newton scheme is only "
+                 f"measured to converge down to {RATE0_REL_MIN} x the process rate",)
+    flow = FlowSettings(**{k: getattr(fs, k) for k in _FLOW_KEYS} | dict(
+        omega_roll=r.omega, dt=period / fs.steps_per_period, strain_rate_reg=eps0,
+        roll_friction=fs.roll_friction if eff.roll_friction == "coulomb" else 0.0,
+        seal_friction=fs.seal_friction if eff.seal_friction == "coulomb" else 0.0))
     t_max = None if fs.max_periods is None else max(fs.max_periods, fs.n_periods) * period
     return FEMSettings(geometry=geo, mesh=mp, flow=flow, period=period, t_end=fs.n_periods * period, t_max=t_max,
-                       periodic_tol=fs.periodic_tolerance,
-                       uniform_velocity=fs.uniform_inlet_velocity, trace_offset=fs.trace_offset, alpha=fs.alpha,
-                       ribbon_density_target=fs.ribbon_density_target, z_cg=pl.z1,
-                       periodic_map_tol=fs.periodic_map_tolerance, notes=notes)
+                       periodic_tolerance=fs.periodic_tolerance, uniform_inlet_velocity=fs.uniform_inlet_velocity,
+                       trace_offset=fs.trace_offset, alpha=fs.alpha, ribbon_density_target=fs.ribbon_density_target,
+                       z_cg=pl.z1, periodic_map_tolerance=fs.periodic_map_tolerance, notes=notes)
 
 
 def inlet_plane(scene) -> float:
@@ -257,21 +241,21 @@ def preflight(scene) -> FEMSettings:
     st = settings_from_scene(scene)
     if scene.effects.fem.inlet == "uniform":
         g, fl = st.geometry, st.flow
-        U = st.uniform_velocity or _default_speed(st)
+        U = st.uniform_inlet_velocity or _default_speed(st)
         a_in = float(g.area(feed_plane(st)))
         v_roll = fl.omega_roll * g.radius
-        rho_gap = fl.rho_in * U * a_in / (g.gap * g.w_roll * v_roll)
-        if rho_gap >= fl.rho_ceiling:
-            if st.uniform_velocity:
+        rho_gap = fl.inlet_density * U * a_in / (g.gap * g.w_roll * v_roll)
+        if rho_gap >= fl.density_ceiling:
+            if st.uniform_inlet_velocity:
                 raise FEMInputError(
-                    f"fem.uniform_inlet_velocity: got {st.uniform_velocity!r} m/s; the feed at fem.inlet_density = "
-                    f"{fl.rho_in} through the inlet section {a_in:.4g} m^2 needs a ribbon density of {rho_gap:.3f} at "
+                    f"fem.uniform_inlet_velocity: got {st.uniform_inlet_velocity!r} m/s; the feed at fem.inlet_density = "
+                    f"{fl.inlet_density} through the inlet section {a_in:.4g} m^2 needs a ribbon density of {rho_gap:.3f} at "
                     f"the roll surface speed {v_roll:.4g} m/s through device.rolls.gap_fem = {g.gap} m x "
-                    f"device.rolls.width = {g.w_roll} m, not below fem.density_ceiling = {fl.rho_ceiling}: need "
-                    f"fem.uniform_inlet_velocity < {U * fl.rho_ceiling / rho_gap:.4g} m/s (or faster or wider rolls)")
+                    f"device.rolls.width = {g.w_roll} m, not below fem.density_ceiling = {fl.density_ceiling}: need "
+                    f"fem.uniform_inlet_velocity < {U * fl.density_ceiling / rho_gap:.4g} m/s (or faster or wider rolls)")
             raise FEMInputError(
                 f"fem.ribbon_density_target: got {st.ribbon_density_target!r}; the default uniform inlet speed aims at "
-                f"this ribbon density, which must be below fem.density_ceiling = {fl.rho_ceiling}")
+                f"this ribbon density, which must be below fem.density_ceiling = {fl.density_ceiling}")
     return st
 
 
@@ -306,7 +290,7 @@ def _default_speed(st: FEMSettings) -> float:
     g = st.geometry
     a_in = float(g.area(feed_plane(st)))
     v_roll = st.flow.omega_roll * g.radius
-    return st.ribbon_density_target * g.gap * g.w_roll * v_roll / (st.flow.rho_in * a_in)
+    return st.ribbon_density_target * g.gap * g.w_roll * v_roll / (st.flow.inlet_density * a_in)
 
 
 def feed_inlet(st: FEMSettings, inlet):
@@ -397,7 +381,7 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
 
     def periodic(rec, t) -> bool:
         """The march-on criterion: past t_end, the last PERIODIC_RUN complete periods each stored less than
-        periodic_tol of their inflow and changed the ribbon map by less than periodic_map_tol."""
+        periodic_tolerance of their inflow and changed the ribbon map by less than periodic_map_tolerance."""
         b = period_checks(rec, st)
         last = b[-1] if b else None
         return st.t_max is not None and t >= st.t_end * (1 - 1e-9) and _settled_run(b, st), last
@@ -486,7 +470,7 @@ def plug_checks(st: FEMSettings, flow, res, zone: FeedZoneMonitor, m: dict) -> d
     from fem.material.die import die_compaction_curve
     from fem.nip_estimates import domain_mass_estimates
     n_last = max(1, int(round(st.period / st.flow.dt)))
-    rho_in = st.flow.rho_in
+    rho_in = st.flow.inlet_density
 
     def last_mean(a):
         a = np.asarray(a[-n_last:], float)
@@ -501,7 +485,7 @@ def plug_checks(st: FEMSettings, flow, res, zone: FeedZoneMonitor, m: dict) -> d
     try:
         from fem.johanson import johanson_inputs_from_dpc, nip_angle
         rho_gap = m["ribbon_density_estimate"]
-        inp = johanson_inputs_from_dpc(rho_in, max(rho_gap, 1.01 * rho_in), st.flow.mu_roll)
+        inp = johanson_inputs_from_dpc(rho_in, max(rho_gap, 1.01 * rho_in), st.flow.roll_friction)
         alpha = nip_angle(inp["K"], inp["delta"], inp["phi_w"], st.geometry.d_roll, st.geometry.gap)
     except Exception as exc:  # Johanson's theory has no nip angle for every input: report, do not fail the run
         out["johanson_note"] = f"no Johanson estimate: {exc}"
@@ -521,9 +505,9 @@ def feed_needs(st: FEMSettings, feed: dict) -> dict:
     """What the press needs to make the target ribbon density of this feed (mass balance, ρ_in Q = ρ_t δ w_R ω_R R):
     the gap at the scene's roll speed, or the roll speed at the scene's gap."""
     g, fl = st.geometry, st.flow
-    q = fl.rho_in * feed["inlet_volume_rate"]
+    q = fl.inlet_density * feed["inlet_volume_rate"]
     rho_t = st.ribbon_density_target
-    return {"inlet_density": fl.rho_in, "ribbon_density_target": rho_t,
+    return {"inlet_density": fl.inlet_density, "ribbon_density_target": rho_t,
             "gap_for_target_m": q / (rho_t * g.w_roll * fl.omega_roll * g.radius),
             "roll_rpm_for_target": q / (rho_t * g.gap * g.w_roll * g.radius) * 60 / (2 * math.pi)}
 
@@ -591,7 +575,7 @@ def _metrics(st, flow, res, feed) -> dict:
         "density_clipped_low": int(np.sum(res["clipped_low"])),
         "density_clipped_high": int(np.sum(res["clipped_high"])),
         "solver_messages": list(st.notes) + list(res["messages"]),
-        "rate0_1_s": float(flow.rate0_target), "velocity_degree": int(st.flow.degree_u),
+        "rate0_1_s": float(flow.rate0_target), "velocity_degree": int(st.flow.velocity_degree),
         "outlet": st.flow.outlet,
         "wall_time_march_s": float(res["wall_time"]),
     }
@@ -610,21 +594,21 @@ def _metrics(st, flow, res, feed) -> dict:
     moved = res.get("moved_mass")
     m["mass_moved_rate_last_period"] = (float(np.sum(moved[last]) / dt_rec)
                                         if moved is not None and len(moved) == len(t) and dt_rec > 0 else 0.0)
-    m["density_ceiling"], m["ceiling_mode"] = float(st.flow.rho_ceiling), st.flow.ceiling_mode
+    m["density_ceiling"], m["ceiling_mode"] = float(st.flow.density_ceiling), st.flow.ceiling_mode
     if mi and m["mass_moved_rate_last_period"] > 0.01 * mi:
         moved_frac = m["mass_moved_rate_last_period"] / mi
         m["solver_messages"].append(
-            f"the mass-conserving density ceiling {st.flow.rho_ceiling} moved {moved_frac:.1%} "
+            f"the mass-conserving density ceiling {st.flow.density_ceiling} moved {moved_frac:.1%} "
             f"of the inflow in the last period to neighbouring nodes (fem/flow/ceiling.py): the powder is pressed "
             f"against the ceiling (a compaction front or a jam); the mass is kept, its placement is the limiter's")
     if mi and abs(m["mass_clipped_rate_last_period"]) > 0.01 * mi:
         m["solver_messages"].append(
-            f"the density clip to [{st.flow.rho_floor}, {st.flow.rho_ceiling}] removed "
+            f"the density clip to [{st.flow.density_floor}, {st.flow.density_ceiling}] removed "
             f"{m['mass_clipped_rate_last_period'] / mi:.1%} of the inflow in the last period (net, relative density "
             f"x m^3/s): the powder jams at the ceiling and the outlet mass rate is not the inlet rate; refine the "
             f"mesh (above all across the gap) or lower the feed")
     storage = m["mass_storage_rate_last_period"]
-    if mi and np.isfinite(storage) and abs(storage) > st.periodic_tol * mi:
+    if mi and np.isfinite(storage) and abs(storage) > st.periodic_tolerance * mi:
         m["solver_messages"].append(
             f"the stored mass still changes by {storage / mi:.1%} of the inflow per unit "
             f"time in the last period: the transient is not over " + (
@@ -641,8 +625,8 @@ def _metrics(st, flow, res, feed) -> dict:
     reached = res.get("periodic_reached_at")
     ok = reached is not None or _settled_run(budget, st)
     m["periodic_state"] = {
-        "criterion": (f"{PERIODIC_RUN} consecutive screw periods each with |stored mass| < {st.periodic_tol:g} x "
-                      f"their inflow and a ribbon-map change < {st.periodic_map_tol:g} from the period before"),
+        "criterion": (f"{PERIODIC_RUN} consecutive screw periods each with |stored mass| < {st.periodic_tolerance:g} x "
+                      f"their inflow and a ribbon-map change < {st.periodic_map_tolerance:g} from the period before"),
         "requested": st.t_max is not None,
         "reached": ok,
         "t_reached_s": reached if reached is not None else (float(flow.t) if ok else None),
@@ -663,12 +647,12 @@ def _settled(last: dict | None, tol: float) -> bool:
 
 def _settled_run(budget: list[dict], st: FEMSettings) -> bool:
     """The periodic-state criterion: each of the last PERIODIC_RUN periods passes the storage test and changed the
-    ribbon map by less than ``st.periodic_map_tol`` from the period before (one lucky period does not stop a
+    ribbon map by less than ``st.periodic_map_tolerance`` from the period before (one lucky period does not stop a
     march)."""
     run = budget[-PERIODIC_RUN:]
     return len(run) == PERIODIC_RUN and all(
-        _settled(b, st.periodic_tol) and b.get("ribbon_map_change") is not None
-        and b["ribbon_map_change"] < st.periodic_map_tol for b in run)
+        _settled(b, st.periodic_tolerance) and b.get("ribbon_map_change") is not None
+        and b["ribbon_map_change"] < st.periodic_map_tolerance for b in run)
 
 
 def map_changes(times, maps, period: float) -> dict[int, float]:
@@ -792,16 +776,16 @@ def run(scene, outdir, inlet=None, **overrides) -> dict:
         dem_rate = _dem_inlet_rate(inlet, st, float(scene.particles.density))
         if scene.fem.inlet_density_source == "cg":       # the DEM's mass rate, at its flux-weighted solid fraction
             phi = dem_rate["dem_inlet_solid_fraction_flux_weighted"]
-            if not (np.isfinite(phi) and st.flow.rho_floor < phi < st.flow.rho_ceiling):
+            if not (np.isfinite(phi) and st.flow.density_floor < phi < st.flow.density_ceiling):
                 raise FEMInputError(f"fem.inlet_density_source: got 'cg'; the CG field's flux-weighted solid "
-                                    f"fraction at z1 is {phi!r}, outside the FEM's ({st.flow.rho_floor}, "
-                                    f"{st.flow.rho_ceiling}): use 'scene' (fem.inlet_density)")
-            st = replace(st, flow=replace(st.flow, rho_in=float(phi)))
+                                    f"fraction at z1 is {phi!r}, outside the FEM's ({st.flow.density_floor}, "
+                                    f"{st.flow.density_ceiling}): use 'scene' (fem.inlet_density)")
+            st = replace(st, flow=replace(st.flow, inlet_density=float(phi)))
             dem_rate["fem_over_dem_inlet_mass_rate"] = 1.0
             dem_rate["fem_inlet_mass_rate_nominal"] = dem_rate["dem_inlet_mass_rate"]
         inlet_id = "cg:" + hashlib.sha256(Path(inlet).read_bytes()).hexdigest()
     else:
-        U = st.uniform_velocity or _default_speed(st)
+        U = st.uniform_inlet_velocity or _default_speed(st)
         f = uniform_inlet(U)
         inlet_id = f"uniform:{U!r}"
     text = ""
@@ -930,5 +914,5 @@ def _dem_inlet_rate(path, st: FEMSettings, particle_density: float, n: int = 41,
     q_dem, q_vol = float(np.mean(dem)), float(np.mean(vol))
     return {"dem_inlet_mass_rate": q_dem,
             "dem_inlet_solid_fraction_flux_weighted": q_dem / q_vol if q_vol else float("nan"),
-            "fem_inlet_mass_rate_nominal": st.flow.rho_in * q_vol,
-            "fem_over_dem_inlet_mass_rate": st.flow.rho_in * q_vol / q_dem if q_dem else float("nan")}
+            "fem_inlet_mass_rate_nominal": st.flow.inlet_density * q_vol,
+            "fem_over_dem_inlet_mass_rate": st.flow.inlet_density * q_vol / q_dem if q_dem else float("nan")}

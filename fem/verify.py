@@ -54,25 +54,19 @@ def _base(quick: bool, **flow_kw):
     if quick:
         geo = NipGeometry(z_in=0.19)
         mesh = NipMeshParams(n_z=6, n_y=2, n_x=3)
-        dt = 1.25 / 24          # T_S/12 is beyond the staggered step's stability limit (rolls lose symmetry)
     else:
         geo = NipGeometry(z_in=0.18)
         mesh = NipMeshParams(n_z=12, n_y=3, n_x=6)
-        dt = 1.25 / 24
-    flow = FlowSettings(dt=dt, **flow_kw)
+    flow = FlowSettings(**flow_kw)      # the scenes' model (schema defaults) but for what a case sets, and why
     return FEMSettings(geometry=geo, mesh=mesh, flow=flow, n_x_out=9 if quick else 21, n_angle_out=13)
 
 
 def _uniform_run(quick: bool):
-    """Uniform inlet, frictionless seals, marched to a steady state (shared by three cases).
-
-    Backward Euler: with BDF2 at T_S/24 the Q2 quick mesh loses the width symmetry within 3 s (rolls' torques
-    ±20 %, spread 1.7 % at 3.25 s, measured; Q1, or Q2 at T_S/48, stay symmetric to 0.2 %), the Q2 asymmetry of
-    docs/fem-flow.md "Known limits" that Euler's damping keeps down."""
+    """Uniform inlet, frictionless seals, marched to a steady state (shared by two cases)."""
     key = ("uniform", quick)
     if key not in _CACHE:
         from fem.stage import _default_speed, run_settings, uniform_inlet
-        st = _base(quick, mu_seal=0.0, time_scheme="euler")
+        st = _base(quick, seal_friction=0.0)      # frictionless seals: the solution is uniform over the width
         st = replace(st, t_end=3.25 if quick else 8.0, record_from=0.0)
         U = _default_speed(st)
         m = run_settings(st, uniform_inlet(U))
@@ -87,7 +81,7 @@ def case_mass_balance_steady(quick: bool = False) -> dict:
     n = max(2, int(round(st.period / st.flow.dt)))
     qi, qo = float(np.mean(s["mass_in"][-n:])), float(np.mean(s["mass_out"][-n:]))
     return _case("mass_balance_steady", "outlet_mass_rate", "m^3/s (relative density x volume rate)", qi, qo, 0.01,
-                 {"inlet_speed_m_s": U, "rho_in": st.flow.rho_in, "t_end_s": st.t_end, "window_s": n * st.flow.dt,
+                 {"inlet_speed_m_s": U, "rho_in": st.flow.inlet_density, "t_end_s": st.t_end, "window_s": n * st.flow.dt,
                   "inlet_area_m2": float(st.geometry.area(st.geometry.z_in)), "quick": quick,
                   "expected_is": "rho_in * U * inlet area (the prescribed inflow)"})
 
@@ -121,7 +115,7 @@ def _johanson_run(quick: bool, mesh: tuple[int, int] | None = None):
         # the finest mesh and the smallest friction smoothing measured (docs/fem-flow.md: the FEM nip angle grows
         # with both, 5.3° on 6 x 2 x 3 Q2 with v_0 = 0.1 ω_R R, 11.9° on 24 x 8 x 1 Q1 with v_0 = 0.02 ω_R R);
         # one element layer across the width: uniform inlet and frictionless seals make the solution x-independent
-        st = _base(quick, mu_seal=0.0, degree_u=1, v0_rel=0.02)
+        st = _base(quick, seal_friction=0.0, friction_smoothing_rel=0.02)
         # the time-converged step of the mesh study (TIME_CONVERGED_STEPS): at T_S/24 the per-step nip angle
         # jumped over 5-20 deg and the peak was 2.00x Johanson's; at T_S/96 12.3-12.8 deg and 3.0x (measured)
         n_z, n_y = mesh or ((24, 8) if quick else (36, 8))
@@ -129,10 +123,10 @@ def _johanson_run(quick: bool, mesh: tuple[int, int] | None = None):
                      flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
         g, fl = st.geometry, st.flow
         # feed pressure below the die curve's first point: ρ_α = ρ_in and σ_α = σ_die(ρ_in) (anchor "die")
-        res, info = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.rho_in,
-                                     mu_wall=fl.mu_roll)
-        U = info["rho_gap"] * g.gap * g.w_roll * fl.omega_roll * g.radius / (fl.rho_in * float(g.area(g.z_in)))
-        st = replace(st, t_end=3.25 if quick else 8.0, record_from=0.0, uniform_velocity=U)
+        res, info = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.inlet_density,
+                                     mu_wall=fl.roll_friction)
+        U = info["rho_gap"] * g.gap * g.w_roll * fl.omega_roll * g.radius / (fl.inlet_density * float(g.area(g.z_in)))
+        st = replace(st, t_end=3.25 if quick else 8.0, record_from=0.0, uniform_inlet_velocity=U)
         m = run_settings(st, uniform_inlet(U))
         _CACHE[key] = (st, U, res, info, m)
     return _CACHE[key]
@@ -145,7 +139,7 @@ def _johanson_alpha(st, **kw) -> float:
     densities, the choice before the ninth session: 17.3°); docs/johanson.md."""
     from fem.johanson import johanson_for_dpc
     g, fl = st.geometry, st.flow
-    res, _ = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.rho_in, mu_wall=fl.mu_roll,
+    res, _ = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.inlet_density, mu_wall=fl.roll_friction,
                               **kw)
     return float(res.nip_angle)
 
@@ -214,9 +208,9 @@ def case_johanson_peak_pressure_ratio(quick: bool = False, mesh: tuple[int, int]
     p_fem_alpha = float(np.interp(res.nip_angle, th, p_c))
     # J2 from the FEM's own pressure at Johanson's α to the gap: σ_max = p_FEM(α) (g(α)/g(0))^K
     peak_from_fem_alpha = float(p_fem_alpha * res.peak_pressure / res.sigma_alpha)
-    par = {"K": info["K"], "delta_rad": info["delta"], "phi_w_rad": info["phi_w"], "rho_in": st.flow.rho_in,
+    par = {"K": info["K"], "delta_rad": info["delta"], "phi_w_rad": info["phi_w"], "rho_in": st.flow.inlet_density,
            "johanson_rho_gap": info["rho_gap"], "fem_rho_gap": rho_gap_fem,
-           "inlet_speed_m_s": U, "D_roll": g.d_roll, "S": g.gap, "W": g.w_roll, "mu_roll": st.flow.mu_roll,
+           "inlet_speed_m_s": U, "D_roll": g.d_roll, "S": g.gap, "W": g.w_roll, "mu_roll": st.flow.roll_friction,
            "fem_domain_max_angle_rad": float(th[-1]), "fem_inlet_pressure_Pa": float(p_c[-1]),
            "johanson_feed_angle_rad": th_feed, "johanson_feed_pressure_Pa": feed,
            "fem_neutral_angle_rad": neutral,
@@ -234,7 +228,7 @@ def case_johanson_peak_pressure_ratio(quick: bool = False, mesh: tuple[int, int]
            "fem_nip_angle_at_slip_fraction_rad": {f"{f:g}": nip_angle_from_slip(th, slip_mean, v_roll, f)[0]
                                                   for f in (0.02, 0.05, 0.10)},
            "johanson_alpha_at_fem_density_at_alpha_rad": alpha_moved,
-           "fem_density_at_johanson_alpha_over_rho_in": rho_at_alpha / st.flow.rho_in,
+           "fem_density_at_johanson_alpha_over_rho_in": rho_at_alpha / st.flow.inlet_density,
            "fem_mesh_nz_ny": [st.mesh.n_z, st.mesh.n_y],
            "fem_profiles_centre_line": {"roll_angle_rad": th.tolist(),
                                         "slip_over_roll_speed": (slip_mean / v_roll).tolist(),
@@ -312,7 +306,7 @@ def _periodic_run(quick: bool):
     from fem.stage import _default_speed, periodic_inlet, run_settings
     key = ("periodic", quick)
     if key not in _CACHE:
-        st = _base(quick, mu_seal=0.4)
+        st = _base(quick)
         T = st.period
         if not quick:
             st = replace(st, flow=replace(st.flow, dt=T / 48))
@@ -340,7 +334,7 @@ def case_mass_balance_periodic(quick: bool = False) -> dict:
     storage, clipped = m["mass_storage_rate_last_period"], m["mass_clipped_rate_last_period"]
     c = _case("mass_balance_periodic", "outlet_mass_rate_period_mean", "m^3/s (relative density x volume rate)",
               qi, qo, 0.01,
-              {"inlet_speed_m_s": U, "inlet_amplitude": amp, "rho_in": st.flow.rho_in, "mu_seal": st.flow.mu_seal,
+              {"inlet_speed_m_s": U, "inlet_amplitude": amp, "rho_in": st.flow.inlet_density, "mu_seal": st.flow.seal_friction,
                "window_s": [m["t_end_s"] - st.period, m["t_end_s"]], "storage_rate_over_inflow": storage / qi,
                "clipped_rate_over_inflow": clipped / qi,
                "budget_residual_over_inflow": (qi - qo - storage - clipped) / qi, "step_cuts": m["step_cuts"],
@@ -357,14 +351,15 @@ def case_mass_balance_tiny_nip(quick: bool = False) -> dict:
     The full tiny domain (inlet at 75°) jams at the density ceiling instead (docs/notes/2026-12-fem-flow-history.md, "Mass"); this case
     shows that the scheme conserves mass on this geometry where the nip can pass the feed."""
     from fem.flow import FlowSettings
-    from fem.stage import FEMSettings, _default_speed, run_settings, uniform_inlet
+    from fem.stage import RATE0_REL_MIN, FEMSettings, _default_speed, run_settings, uniform_inlet
     from meshes.nip_mesh import NipGeometry, NipMeshParams
     R, z_gap = 0.03, 0.074
     geo = NipGeometry(d_roll=2 * R, w_roll=0.03, gap=0.0045, w_chamber=0.05,
                       z_in=z_gap - R * math.sin(math.radians(45.0)), z_gap=z_gap)
     T = 0.3125
     omega = 40.0 * 2 * math.pi / 60
-    flow = FlowSettings(omega_roll=omega, degree_u=1, dt=T / 24, rate0_rel=3e-2)
+    # the regularisation the scene adaptor raises the tiny scene's to (RATE0_REL_MIN of the process rate)
+    flow = FlowSettings(omega_roll=omega, dt=T / 24, strain_rate_reg=RATE0_REL_MIN * omega * R / geo.gap)
     st = FEMSettings(geometry=geo, mesh=NipMeshParams(n_z=8, n_y=3, n_x=8 if quick else 16), flow=flow, period=T,
                      t_end=(3 if quick else 6) * T, ribbon_density_target=0.65, fields_every=0, n_x_out=5,
                      n_angle_out=9)
@@ -447,7 +442,7 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     (tenth session): 20.75 / 24.90 / 25.45 / 25.78 MPa, order 0.72 on the finest three, P∞ 26.30 MPa, the finest
     2.0 % below it; 96 × 24 alone costs 78 min CPU."""
     from fem.stage import _default_speed, run_settings, uniform_inlet
-    st = _base(quick, mu_seal=0.0, degree_u=1)
+    st = _base(quick, seal_friction=0.0)      # frictionless seals: one element layer across the width suffices
     st = replace(st, flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
     na = 241 if quick else 481
     st = replace(st, t_end=3.25 if quick else 5.0, record_from=0.0, n_x_out=3, n_angle_out=na)
@@ -596,7 +591,7 @@ def _signal_run(quick: bool, scheme: str, steps: int, extrapolate: bool = False)
     key = ("signal", quick, scheme, steps, extrapolate)
     if key not in _CACHE:
         from fem.stage import _default_speed, run_settings
-        st = _base(True, mu_seal=0.4, degree_u=1, time_scheme=scheme, extrapolate_velocity=extrapolate)
+        st = _base(True, time_scheme=scheme, velocity_extrapolation=extrapolate)
         if not quick:
             st = replace(st, mesh=replace(st.mesh, n_z=2 * st.mesh.n_z, n_y=2 * st.mesh.n_y))
         T = st.period

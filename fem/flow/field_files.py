@@ -1,6 +1,6 @@
 """The FEM's field files for ParaView, one time step per write:
 
-* ``velocity.bp`` — the velocity u (m/s) in its own space (Lagrange of degree ``fem.degree_u``), VTX (ADIOS2 BP4):
+* ``velocity.bp`` — the velocity u (m/s) in its own space (Lagrange of degree ``fem.velocity_degree``), VTX:
   XDMF holds only fields of the mesh's degree, VTX holds any;
 * ``fields.xdmf`` (+ ``fields.h5``) — the P1 fields: ``relative_density`` ρ (-) and ``pressure`` (Pa), the mean
   compressive stress p = −tr σ(u)/3 of the DPC material, a lumped L2 projection onto P1 (the same projection as

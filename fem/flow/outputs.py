@@ -130,7 +130,7 @@ class NipProbe:
         T = flow.tags
         x = flow.x_ufl
         self._ft_forms = {}
-        mu = flow.s.mu_roll
+        mu = flow.s.roll_friction
         for side, name in ((1, "upper"), (-1, "lower")):
             key = f"{name}_roll"
             n, vw, pn = flow.normals[key], flow.wall_speed[key], flow.pn_lag[key]

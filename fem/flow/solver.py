@@ -18,7 +18,7 @@ Mass (BDF2 or backward Euler, SUPG, conservative form integrated by parts so tha
         + ∫ τ (u*·∇w) [δρ + ∇·(ρu*)] dx = 0      (inflow ρ = ρ_in imposed weakly, upwind),
 δρ = (a0 ρ + a1 ρ_n + a2 ρ_{n−1})/Δt (time_scheme.py: variable-step BDF2, ``time_scheme="bdf2"``; a0 = 1, a1 = −1,
 a2 = 0 for backward Euler, the first step and a step without history), u* = u_n the lagged velocity (with
-``NipFlow.extrapolate_velocity`` under BDF2 u* = u_n + ω (u_n − u_{n−1}), ω = Δt/Δt_prev, extrapolated to the new
+``velocity_extrapolation`` under BDF2 u* = u_n + ω (u_n − u_{n−1}), ω = Δt/Δt_prev, extrapolated to the new
 time: off, it is unstable at T_S/24 on the quick verification mesh),
 τ = ((2/Δt)² + (2|u*|/h)²)^(-1/2).  The mass above ρ_ceiling then moves to the neighbouring nodes (ceiling.py,
 ``ceiling_mode="conserve"``, reported), and what is still outside [ρ_floor, ρ_ceiling] is clipped (counted and
@@ -145,11 +145,11 @@ class NipFlow:
         R = geo.radius
         self.v_roll = s.omega_roll * R
         self.rate_ref = self.v_roll / geo.gap
-        self.rate0_target = s.rate0_rel * self.rate_ref
+        self.rate0_target = s.strain_rate_reg
         gdim = 3
         cell = mesh.basix_cell()
         import basix.ufl
-        self.V = dolfinx.fem.functionspace(mesh, basix.ufl.element("Lagrange", cell, s.degree_u, shape=(gdim,)))
+        self.V = dolfinx.fem.functionspace(mesh, basix.ufl.element("Lagrange", cell, s.velocity_degree, shape=(gdim,)))
         self.Q = dolfinx.fem.functionspace(mesh, ("Lagrange", 1))
         V, Q = self.V, self.Q
         self.u = dolfinx.fem.Function(V, name="velocity")
@@ -157,13 +157,13 @@ class NipFlow:
         self.u_in = dolfinx.fem.Function(V)
         self.rho = dolfinx.fem.Function(Q, name="relative_density")
         self.rho_n = dolfinx.fem.Function(Q)
-        self.rho.x.array[:] = s.rho_in
-        self.rho_n.x.array[:] = s.rho_in
+        self.rho.x.array[:] = s.inlet_density
+        self.rho_n.x.array[:] = s.inlet_density
         # BDF2 history (time_scheme.py): ρ_{n−1}, u_{n−1} (post-ceiling values of the accepted steps), the previous
         # accepted step h_prev (None: no history, the next step is backward Euler), the velocity u* the density is
         # advected with, and the BDF2 term of the mass record (see _advance_history)
         self.rho_nm1 = dolfinx.fem.Function(Q)
-        self.rho_nm1.x.array[:] = s.rho_in
+        self.rho_nm1.x.array[:] = s.inlet_density
         self.u_nm1 = dolfinx.fem.Function(V)
         self.u_adv = dolfinx.fem.Function(V, name="advecting_velocity")
         self.h_prev = None
@@ -172,8 +172,8 @@ class NipFlow:
         self.coef = {k: dolfinx.fem.Function(Q, name=k) for k in ("Pa", "A", "A_t", "B")}
         self._update_coefficients()
         self.rate0 = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.rate0_start_rel * self.rate_ref))
-        self.c_v = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.cv_rel / self.rate_ref))
-        self.v0 = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.v0_rel * self.v_roll))
+        self.c_v = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.viscosity_rel / self.rate_ref))
+        self.v0 = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.friction_smoothing_rel * self.v_roll))
         self.dt_c = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.dt))
         self.bdf_c = [dolfinx.fem.Constant(mesh, PETSc.ScalarType(a)) for a in EULER]   # a0, a1, a2
 
@@ -203,13 +203,13 @@ class NipFlow:
         zero = ufl.as_vector((0.0, 0.0, 0.0))
         ey = ufl.as_vector((0.0, 1.0, 0.0))
         ex = ufl.as_vector((1.0, 0.0, 0.0))
-        walls = [("upper_roll", roll_normal(+1), roll_speed(+1), s.mu_roll),
-                 ("lower_roll", roll_normal(-1), roll_speed(-1), s.mu_roll),
-                 ("left_seal", -ex, zero, s.mu_seal), ("right_seal", ex, zero, s.mu_seal)]
+        walls = [("upper_roll", roll_normal(+1), roll_speed(+1), s.roll_friction),
+                 ("lower_roll", roll_normal(-1), roll_speed(-1), s.roll_friction),
+                 ("left_seal", -ex, zero, s.seal_friction), ("right_seal", ex, zero, s.seal_friction)]
         wall_ids = set(int(v) for part in self.comm.allgather(np.unique(facet_tags.values).tolist()) for v in part)
         if T["chamber_walls"] in wall_ids:
             # y = +H (normal +e_y) and y = −H (−e_y): sign(y) picks the side
-            walls.append(("chamber_walls", ufl.sign(x[1]) * ey, zero, s.mu_wall))
+            walls.append(("chamber_walls", ufl.sign(x[1]) * ey, zero, s.chamber_friction))
         self.walls = walls
         self.normals = {name: n for name, n, _, _ in walls}
         self.wall_speed = {name: vw for name, _, vw, _ in walls}
@@ -312,7 +312,7 @@ class NipFlow:
         # inflow flux imposed weakly (upwind: ρ = ρ_in on the inlet), so the discrete mass balance is exact:
         # d/dt ∫ρ = ∫_in ρ_in |u·n| − ∫_out ρ u·n (a strong Dirichlet ρ = ρ_in made the inflow depend on the first
         # element layer: 5 % mass imbalance on the quick mesh)
-        self.rho_in_c = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.rho_in))
+        self.rho_in_c = dolfinx.fem.Constant(mesh, PETSc.ScalarType(s.inlet_density))
         a = (a0 * rt / self.dt_c * w - rt * ufl.dot(ua, ufl.grad(w))) * dx
         a += rt * ufl.dot(ua, nvec_) * w * ds(T["outlet"])
         a += tau * ufl.dot(ua, ufl.grad(w)) * (a0 * rt / self.dt_c + ufl.div(rt * ua)) * dx
@@ -348,7 +348,7 @@ class NipFlow:
         #: advect ρ with the extrapolated u* under BDF2 (second order in the (ρ, u) coupling).  Off: at T_S/24 on
         #: the quick verification domain the extrapolated scheme is unstable (the gap density runs away, uniform
         #: inlet too; stable at T_S/48), so ρ is advected with the lagged u_n (docs/fem-flow.md "Time")
-        self.extrapolate_velocity = bool(s.extrapolate_velocity) and s.time_scheme == "bdf2"
+        self.velocity_extrapolation = bool(s.velocity_extrapolation) and s.time_scheme == "bdf2"
 
     # ------------------------------------------------------------------ helpers
     def _set_near_nullspace(self):
@@ -452,13 +452,13 @@ class NipFlow:
             nod_t.append(self.inlet_flux_nodal)
         q = float(np.mean(q_t))
         nodal = float(np.mean(nod_t))
-        qmax = self.s.rho_ceiling * self.geo.gap * self.geo.w_roll * self.v_roll
-        rho_gap = self.s.rho_in * q / (self.geo.gap * self.geo.w_roll * self.v_roll)
-        if q * self.s.rho_in >= qmax:
+        qmax = self.s.density_ceiling * self.geo.gap * self.geo.w_roll * self.v_roll
+        rho_gap = self.s.inlet_density * q / (self.geo.gap * self.geo.w_roll * self.v_roll)
+        if q * self.s.inlet_density >= qmax:
             raise InletOverfeedError(
-                f"inlet feed {q:.4g} m^3/s at relative density {self.s.rho_in} needs a ribbon density of {rho_gap:.3f} "
+                f"inlet feed {q:.4g} m^3/s at relative density {self.s.inlet_density} needs a ribbon density of {rho_gap:.3f} "
                 f"at the roll speed {self.v_roll:.4g} m/s through the gap {self.geo.gap} m x {self.geo.w_roll} m, "
-                f"above the allowed ceiling {self.s.rho_ceiling}: lower the inlet velocity or raise the roll speed")
+                f"above the allowed ceiling {self.s.density_ceiling}: lower the inlet velocity or raise the roll speed")
         if q <= 0:
             raise InletOverfeedError(f"inlet volume rate {q:.4g} m^3/s must be positive (flow along +z)")
         # the nodal sampling's own flux over the prescribed one (1 = the mesh resolves the inlet field)
@@ -499,7 +499,7 @@ class NipFlow:
         """(a0, a1, a2) and the velocity extrapolation factor of a step of length h from the present history."""
         if self.s.time_scheme != "bdf2":
             return EULER, 0.0
-        om = extrapolation_factor(h, self.h_prev) if self.extrapolate_velocity else 0.0
+        om = extrapolation_factor(h, self.h_prev) if self.velocity_extrapolation else 0.0
         return bdf2_coefficients(h, self.h_prev), om
 
     def _lumped_mass(self, arr) -> float:
@@ -575,18 +575,17 @@ class NipFlow:
         ubar = self.comm.allreduce(ubar * len(self.inlet_dofs)) / max(self.comm.allreduce(len(self.inlet_dofs)), 1)
         self.u.x.array.reshape(-1, 3)[:] = ubar
         r0 = s.rate0_start_rel * self.rate_ref
-        n_cont = max(1, int(math.ceil(2 * math.log10(s.rate0_start_rel / s.rate0_rel)))) if s.rate0_start_rel > s.rate0_rel else 0
+        n_cont = max(1, int(math.ceil(2 * math.log10(r0 / self.rate0_target)))) if r0 > self.rate0_target else 0
         levels = list(np.geomspace(r0, self.rate0_target, n_cont + 1)) if n_cont else [self.rate0_target]
         for lev in levels:
             self.rate0.value = lev
-            self.v0.value = max(s.v0_rel, min(lev / self.rate_ref, 1.0)) * self.v_roll
+            self.v0.value = max(s.friction_smoothing_rel, min(lev / self.rate_ref, 1.0)) * self.v_roll
             its, k = self._solve_velocity(s.initial_passes)
             if its < 0:
                 raise FlowSolverError(f"initial velocity solve failed at eps0 = {lev:.3g} 1/s: "
-                                      f"{_SNES_REASONS.get(its, its)}; try a larger rate0_start_rel or cv_rel")
-        # v0 followed ε̇_0 down to max(v0_rel, rate0_rel); a smaller v0_rel is continued on its own (before, it
-        # stayed at rate0_rel: a friction smoothing below the strain-rate regularisation had no effect)
-        v_now, v_target = float(self.v0.value), s.v0_rel * self.v_roll
+                                      f"{_SNES_REASONS.get(its, its)}; try a larger rate0_start_rel or viscosity_rel")
+        # v_0 followed ε̇_0 down to max(v_0, ε̇_0 / ε̇_ref); a smaller friction_smoothing_rel is continued on its own
+        v_now, v_target = float(self.v0.value), s.friction_smoothing_rel * self.v_roll
         if v_target < v_now * (1 - 1e-12):
             n_v = max(1, int(math.ceil(2 * math.log10(v_now / v_target))))
             for v in np.geomspace(v_now, v_target, n_v + 1)[1:]:
@@ -594,7 +593,7 @@ class NipFlow:
                 its, k = self._solve_velocity(s.initial_passes)
                 if its < 0:
                     raise FlowSolverError(f"initial velocity solve failed at v0 = {v:.3g} m/s: "
-                                          f"{_SNES_REASONS.get(its, its)}; try a larger v0_rel")
+                                          f"{_SNES_REASONS.get(its, its)}; try a larger friction_smoothing_rel")
         self.reset_history()
         self.mass_history = 0.0
         self._first_step = True
@@ -609,7 +608,7 @@ class NipFlow:
         self.rho.x.scatter_forward()
         self._update_coefficients()
         self.rate0.value = self.rate0_target
-        self.v0.value = self.s.v0_rel * self.v_roll
+        self.v0.value = self.s.friction_smoothing_rel * self.v_roll
         self._set_inlet(self.t)
         self.reset_history()
         self.mass_history = 0.0
@@ -652,11 +651,11 @@ class NipFlow:
                 raise FlowSolverError(f"relative density became non-finite at t = {self.t + h:.6g} s "
                                       f"(velocity max {np.max(np.abs(self.u.x.array)):.3g} m/s)")
             n_own = self.Q.dofmap.index_map.size_local
-            dm_moved = self._ceiling.apply(self.rho, s.rho_ceiling) if self._ceiling is not None else 0.0
-            nl = int(np.sum(r[:n_own] < s.rho_floor))
-            nh = int(np.sum(r[:n_own] > s.rho_ceiling))
-            dm_clip = float(np.dot(self._m_lump, r[:n_own] - np.clip(r[:n_own], s.rho_floor, s.rho_ceiling)))
-            np.clip(r, s.rho_floor, s.rho_ceiling, out=r)
+            dm_moved = self._ceiling.apply(self.rho, s.density_ceiling) if self._ceiling is not None else 0.0
+            nl = int(np.sum(r[:n_own] < s.density_floor))
+            nh = int(np.sum(r[:n_own] > s.density_ceiling))
+            dm_clip = float(np.dot(self._m_lump, r[:n_own] - np.clip(r[:n_own], s.density_floor, s.density_ceiling)))
+            np.clip(r, s.density_floor, s.density_ceiling, out=r)
             self._update_coefficients()
             self._set_inlet(self.t + h)
             its, k = self._solve_velocity(s.friction_passes)

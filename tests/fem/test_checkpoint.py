@@ -69,7 +69,7 @@ def test_resume_repeats_the_uninterrupted_run(tmp_path):
 def test_checkpoint_of_another_problem_is_not_used(tmp_path):
     st = _settings()
     _run(replace(st, t_end=st.period), tmp_path)
-    other = replace(st, flow=replace(st.flow, mu_roll=0.3), t_end=2 * st.period)
+    other = replace(st, flow=replace(st.flow, roll_friction=0.3), t_end=2 * st.period)
     m = _run(other, tmp_path)
     assert m["resumed_from_t_s"] is None
     assert any("another problem" in s for s in m["solver_messages"])
@@ -88,7 +88,7 @@ def test_malformed_checkpoint_is_a_clear_error(tmp_path):
 def test_march_to_the_periodic_state_stops_there_and_balances_mass(tmp_path):
     st = _settings()
     T = st.period
-    m = _run(replace(st, t_end=T, t_max=8 * T, periodic_tol=0.01), tmp_path)
+    m = _run(replace(st, t_end=T, t_max=8 * T, periodic_tolerance=0.01), tmp_path)
     ps = m["periodic_state"]
     assert ps["reached"] and ps["t_reached_s"] is not None and ps["t_reached_s"] < 8 * T - 1e-9
     last = m["period_budget"][-1]
@@ -99,11 +99,11 @@ def test_march_to_the_periodic_state_stops_there_and_balances_mass(tmp_path):
     # two consecutive periods met the criterion (storage and ribbon map), and the march stopped at the first such pair
     def ok(b):
         return (b["storage_over_inflow"] is not None and abs(b["storage_over_inflow"]) < 0.01
-                and b["ribbon_map_change"] is not None and b["ribbon_map_change"] < st.periodic_map_tol)
+                and b["ribbon_map_change"] is not None and b["ribbon_map_change"] < st.periodic_map_tolerance)
     budget = m["period_budget"]
     assert ok(budget[-1]) and ok(budget[-2])
     assert len(budget) == 3 or not ok(budget[-3])
     # rerun: the checkpoint is at the periodic state already, nothing more is marched
-    again = _run(replace(st, t_end=T, t_max=8 * T, periodic_tol=0.01), tmp_path)
+    again = _run(replace(st, t_end=T, t_max=8 * T, periodic_tolerance=0.01), tmp_path)
     assert again["resumed_from_t_s"] == pytest.approx(ps["t_reached_s"], rel=1e-12)
     assert again["periodic_state"]["reached"] and again["t_end_s"] == pytest.approx(ps["t_reached_s"], rel=1e-12)

@@ -61,7 +61,7 @@ def _budget(storages, changes):
 
 
 def test_one_lucky_period_does_not_stop_the_march():
-    st = FEMSettings(periodic_tol=0.01, periodic_map_tol=0.01)
+    st = FEMSettings(periodic_tolerance=0.01, periodic_map_tolerance=0.01)
     assert not _settled_run(_budget([None, 0.2, 0.001], [None, 0.3, 0.002]), st)      # one good period
     assert not _settled_run(_budget([None, 0.001, 0.05], [None, 0.002, 0.002]), st)   # good, then storing again
     assert not _settled_run(_budget([None, 0.001, 0.001], [None, 0.002, 0.05]), st)   # map still changing

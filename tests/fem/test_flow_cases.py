@@ -25,10 +25,10 @@ def test_die_column_reduced_integration_is_wrong():
 
 
 def test_bad_settings_name_the_parameter():
-    with pytest.raises(FlowSettingsError, match="rho_floor"):
-        FlowSettings(rho_floor=0.4)
-    with pytest.raises(FlowSettingsError, match="mu_roll"):
-        FlowSettings(mu_roll=-1)
+    with pytest.raises(FlowSettingsError, match="density_floor"):
+        FlowSettings(density_floor=0.4)
+    with pytest.raises(FlowSettingsError, match="roll_friction"):
+        FlowSettings(roll_friction=-1)
     with pytest.raises(FlowSettingsError, match="outlet"):
         FlowSettings(outlet="open")
 
@@ -82,6 +82,6 @@ def test_settings_from_scene_maps_the_b050h_values():
     # the inlet on the rolls at fem.inlet_angle, fed from the CG plane z1
     assert g.z_in == pytest.approx(g.z_gap - g.radius * np.sin(np.radians(sc.fem.inlet_angle)))
     assert st.flow.omega_roll == pytest.approx(6 * 2 * np.pi / 60)
-    assert st.flow.mu_roll == pytest.approx(0.4) and st.flow.rho_in == pytest.approx(0.30)
+    assert st.flow.roll_friction == pytest.approx(0.4) and st.flow.inlet_density == pytest.approx(0.30)
     assert st.period == pytest.approx(1.25)
     assert st.flow.dt == pytest.approx(st.period / sc.fem.steps_per_period)

@@ -24,7 +24,7 @@ def test_tiny_nip_from_45_degrees_balances_mass():
     U = _default_speed(st)
     m = run_settings(st, uniform_inlet(U))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
-    assert qi == pytest.approx(st.flow.rho_in * U * float(geo.area(geo.z_in)), rel=1e-9)   # the prescribed feed
+    assert qi == pytest.approx(st.flow.inlet_density * U * float(geo.area(geo.z_in)), rel=1e-9)   # the prescribed feed
     assert abs(qo - qi) / qi < 0.01
     assert abs(m["mass_storage_rate_last_period"]) < 0.01 * qi
     assert m["mass_clipped_rate_last_period"] == 0.0 and m["density_clipped_high"] == 0
@@ -42,7 +42,7 @@ def test_full_tiny_nip_balances_mass_with_the_conserving_ceiling():
     from fem.stage import run_settings, settings_from_scene, uniform_inlet
     from pipeline.scene import load_scene
     st = settings_from_scene(load_scene("scenes/tiny.yaml"))
-    assert st.flow.ceiling_mode == "conserve" and st.flow.rho_ceiling == 0.999      # the scene defaults
+    assert st.flow.ceiling_mode == "conserve" and st.flow.density_ceiling == 0.999      # the scene defaults
     g = replace(st.geometry, z_in=st.z_cg)               # the whole domain from z1, fed there
     U = 3.69e-5 / float(g.area(g.z_in))
     st = replace(st, geometry=g, mesh=replace(st.mesh, n_z=max(4, math.ceil((g.z_gap - g.z_in) / 0.004))),
@@ -53,7 +53,7 @@ def test_full_tiny_nip_balances_mass_with_the_conserving_ceiling():
     assert abs(m["mass_clipped_rate_last_period"]) < 1e-3 * qi
     # the gap compacts (with the clip at 0.99 its centre line fell to 0.2-0.4, below what the feed needs); the
     # section mean is the mass-balance value by the balance above (u_z = ω_R R on the whole outlet)
-    assert m["ribbon_density_mean"] > 1.5 * st.flow.rho_in
+    assert m["ribbon_density_mean"] > 1.5 * st.flow.inlet_density
     assert m["mass_moved_rate_last_period"] > 0.01 * qi
     assert any("moved" in msg for msg in m["solver_messages"])
 

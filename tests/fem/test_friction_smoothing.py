@@ -1,7 +1,7 @@
 """The friction smoothing speed v_0 reaches the value asked for, also below the strain-rate regularisation.
 
 The first solve continues ε̇_0 from ε̇_ref down to its target with v_0 following it; v_0 then has to go on to
-``v0_rel`` ω_R R on its own (before, a ``v0_rel`` below ``rate0_rel`` was silently kept at ``rate0_rel``).  The
+``friction_smoothing_rel`` ω_R R on its own, also below ε̇_0 / ε̇_ref.  The
 smaller v_0 must also change the solution (the regularised Coulomb law μ p_n s/√(|s|² + v_0²) differs), else the
 setting would be a no-op."""
 import h5py  # noqa: F401  -- before dolfinx
@@ -23,9 +23,10 @@ GEO = NipGeometry(d_roll=2 * R, w_roll=0.03, gap=0.0045, w_chamber=0.05,
 OMEGA = 40.0 * 2 * math.pi / 60
 
 
-def _first_solve(v0_rel):
+def _first_solve(smoothing):
     mesh, ft = build_nip_mesh(GEO, NipMeshParams(n_z=8, n_y=3, n_x=2))
-    s = FlowSettings(omega_roll=OMEGA, degree_u=1, dt=0.3125 / 24, rate0_rel=3e-2, v0_rel=v0_rel, mu_seal=0.0)
+    s = FlowSettings(omega_roll=OMEGA, dt=0.3125 / 24, strain_rate_reg=3e-2 * OMEGA * R / GEO.gap,
+                     friction_smoothing_rel=smoothing, seal_friction=0.0)
     fl = NipFlow(mesh, ft, GEO, s, load_table(), uniform_inlet(0.02))
     fl.initialise(0.0)
     return fl

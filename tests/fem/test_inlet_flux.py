@@ -64,7 +64,7 @@ def _fem_rates(inlet):
     out = []
     for mp in MESHES:
         mesh, ft = build_nip_mesh(GEO, mp)
-        fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05, degree_u=1), load_table(), inlet)
+        fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05), load_table(), inlet)
         out.append((fl.inlet_rate(0.0), fl.inlet_flux_nodal))
     return np.array(out)
 
@@ -103,7 +103,7 @@ def test_inlet_flux_is_the_fields_integral_on_every_mesh(patch):
 
 def _solve_first(inlet, components):
     mesh, ft = build_nip_mesh(GEO, MESHES[0])
-    fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05, degree_u=1, inlet_components=components),
+    fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05, inlet_components=components),
                  load_table(), inlet)
     fl.initialise(0.0)
     return fl

@@ -65,7 +65,7 @@ def _quick_flow(scheme="bdf2"):
     mesh, ft = build_nip_mesh(geo, NipMeshParams(n_z=6, n_y=2, n_x=3))
     a_in = float(geo.area(geo.z_in))
     U = 0.6 * geo.gap * geo.w_roll * 0.63 * geo.radius / (0.3 * a_in)
-    return NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24, degree_u=1, time_scheme=scheme), load_table(),
+    return NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24, time_scheme=scheme), load_table(),
                    uniform_inlet(U))
 
 

@@ -28,7 +28,7 @@ DT = T_S / 24
 
 def _settings(n_steps=6, target=0.6, **flow):
     return FEMSettings(geometry=GEO, mesh=NipMeshParams(n_z=6, n_y=2, n_x=3),
-                       flow=FlowSettings(dt=DT, degree_u=1, **flow), n_x_out=5, n_angle_out=9,
+                       flow=FlowSettings(dt=DT, **flow), n_x_out=5, n_angle_out=9,
                        t_end=n_steps * DT, ribbon_density_target=target)
 
 
@@ -57,8 +57,8 @@ def test_density_approaching_one_stays_below_the_ceiling_and_clipping_is_reporte
     reported; with ceiling_mode "clip" more is removed."""
     p = dpc_parameters(np.array([0.9, 0.99, 0.9999]), load_table())
     assert np.all(np.isfinite(p.Pb)) and np.all(np.diff(p.Pb) > 0) and np.all(p.B > 0)
-    dense = run_settings(_settings(rho_in=0.95, rho_ceiling=0.9999, target=0.99), uniform_inlet(
-        _default_speed(_settings(rho_in=0.95, rho_ceiling=0.9999, target=0.99))))
+    dense = run_settings(_settings(inlet_density=0.95, density_ceiling=0.9999, target=0.99), uniform_inlet(
+        _default_speed(_settings(inlet_density=0.95, density_ceiling=0.9999, target=0.99))))
     loose = run_settings(_settings(), uniform_inlet(U0))
     s = dense["_series"]
     assert _finite(dense) and dense["step_cuts"] == 0
@@ -73,7 +73,7 @@ def test_density_approaching_one_stays_below_the_ceiling_and_clipping_is_reporte
     assert _mass_residual(loose["_series"]) < 1e-6 and loose["density_clipped_high"] == 0
     # the same feed with the ceiling's mass moved to the neighbours instead of removed (fem/flow/ceiling.py, the
     # default): less is clipped, what moved is reported, the bound holds
-    st_clip = _settings(rho_in=0.95, rho_ceiling=0.9999, target=0.99, ceiling_mode="clip")
+    st_clip = _settings(inlet_density=0.95, density_ceiling=0.9999, target=0.99, ceiling_mode="clip")
     clipped = run_settings(st_clip, uniform_inlet(_default_speed(st_clip)))["_series"]
     assert np.sum(s["clipped_mass"]) < np.sum(clipped["clipped_mass"]) and np.sum(clipped["moved_mass"]) == 0
     assert np.sum(s["moved_mass"]) > 0 and s["rho_max"].max() <= 0.9999
@@ -84,7 +84,7 @@ def test_roll_friction_0_8_converges_and_obeys_coulomb():
     Coulomb, |T| ≤ μ R ∫ p dA ≤ μ R F_y / cos θ_max; the nip angle and the peak pressure grow with μ (Johanson:
     more wall friction drags material in from further upstream)."""
     lo = run_settings(_settings(), uniform_inlet(U0))
-    hi = run_settings(_settings(mu_roll=0.8), uniform_inlet(U0))
+    hi = run_settings(_settings(roll_friction=0.8), uniform_inlet(U0))
     assert _finite(hi) and hi["step_cuts"] == 0 and hi["density_clipped_low"] == hi["density_clipped_high"] == 0
     theta_max = np.arcsin((GEO.z_gap - max(GEO.z_in, GEO.z_meet)) / GEO.radius)
     bound = 0.8 * GEO.radius * abs(hi["roll_force_upper_N"][1]) / np.cos(theta_max)

@@ -11,6 +11,7 @@ import yaml
 
 from pipeline import cli
 from pipeline.scene import SceneError, load_scene, parse_scene
+from pipeline.stages import run_stage
 
 ROOT = Path(__file__).resolve().parents[2]
 BAD = ROOT / "tests" / "data" / "bad_scenes"
@@ -116,7 +117,7 @@ def test_a_stage_command_refuses_a_scene_a_later_stage_refuses(cmd, tmp_path, ca
 
 def test_fem_messages_name_scene_keys():
     from fem.stage import _scene_message
-    assert _scene_message("FlowSettings.rho_ceiling = 0.6 must exceed rho_in = 0.8") == \
+    assert _scene_message("FlowSettings.density_ceiling = 0.6 must exceed inlet_density = 0.8") == \
         "fem.density_ceiling: got 0.6; must exceed fem.inlet_density = 0.8"
     assert _scene_message("NipGeometry.gap = 0.07 must be smaller than w_chamber = 0.06") == \
         "device.rolls.gap_fem: got 0.07; must be smaller than device.chamber.width = 0.06"
@@ -218,9 +219,9 @@ def test_metrics_json_is_rewritten_on_every_run(monkeypatch, tmp_path):
     """A stage that leaves metrics.json to the CLI: a rerun replaces the file (it used to keep the first run's)."""
     mod = _fake_stage(monkeypatch, tmp_path, "N = [39]\ndef run(scene, out, **kw):\n    return {'n_x': N[0]}\n")
     scene = _scene()
-    cli._run_stage("cg", scene, tmp_path / "r")
+    run_stage("cg", scene, tmp_path / "r")
     mod.N[0] = 41
-    cli._run_stage("cg", scene, tmp_path / "r")
+    run_stage("cg", scene, tmp_path / "r")
     m = json.loads((tmp_path / "r" / "cg" / "metrics.json").read_text())
     assert m["n_x"] == 41 and "wall_time_s" in m
     assert not [p for p in (tmp_path / "r" / "cg").iterdir() if p.name != "metrics.json"]   # no temporary left
@@ -234,11 +235,11 @@ def test_a_stage_s_own_metrics_json_is_kept_and_a_stale_one_dropped(monkeypatch,
             "    return {'n_x': 2, '_series': object()}\n")
     mod = _fake_stage(monkeypatch, tmp_path, body)
     scene = _scene()
-    cli._run_stage("cg", scene, tmp_path / "r")
+    run_stage("cg", scene, tmp_path / "r")
     m = json.loads((tmp_path / "r" / "cg" / "metrics.json").read_text())
     assert m["rich"] == [1, 2] and m["n_x"] == 2 and "_series" not in m
     mod.WRITE[0] = False                              # this run writes nothing: the earlier file is not merged in
-    cli._run_stage("cg", scene, tmp_path / "r")
+    run_stage("cg", scene, tmp_path / "r")
     assert "rich" not in json.loads((tmp_path / "r" / "cg" / "metrics.json").read_text())
 
 
