@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -14,7 +15,7 @@ from .atomic import write_json
 from .interrupt import Interrupted, check, pending
 from .paraview import particles_to_paraview
 
-__all__ = ["STAGES", "OUTPUTS", "UsageError", "module_exists", "stage_available", "run_stage", "log"]
+__all__ = ["STAGES", "OUTPUTS", "UsageError", "module_exists", "stage_available", "results_dir", "run_stage", "log"]
 
 
 #: stage name -> (module with ``run``, what it computes)
@@ -42,6 +43,11 @@ def module_exists(name: str) -> bool:
 
 def stage_available(stage: str) -> bool:
     return module_exists(STAGES[stage][0])
+
+
+def results_dir(scene, root: str | os.PathLike = "results") -> Path:
+    """``root/<scene name>``: the stages' outputs go to its ``<stage>/`` folders."""
+    return Path(root) / scene.name
 
 
 def log(msg: str) -> None:

@@ -114,6 +114,19 @@ def test_rollcomp_cg_command_on_tiny_scene(tmp_path):
     assert (tmp_path / scene.name / "cg" / "profiles.h5").exists()
 
 
+def test_stage_run_refuses_a_misspelt_keyword(tmp_path):
+    """`coarse_grain.stage.run` takes explicit keywords: a misspelt one is an error, not silently ignored."""
+    from pathlib import Path
+
+    from coarse_grain import stage
+    from pipeline.scene import load_scene
+
+    scene = load_scene(Path(__file__).resolve().parents[2] / "scenes" / "tiny.yaml")
+    with pytest.raises(TypeError, match="dem_folder"):
+        stage.run(scene, tmp_path / "cg", dem_folder=tmp_path / "dem")
+    assert not (tmp_path / "cg").exists()
+
+
 def test_scene_t_start_reaches_the_settings():
     """`cg.t_start` of the scene is the start of the phase-average window (it was dropped before)."""
     from pathlib import Path

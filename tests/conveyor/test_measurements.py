@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from dem.scenes import conveyor as C
+from pipeline.cli import main
 
 R_S, R_C, PITCH = 0.0095, 0.0195, 0.03
 
@@ -195,11 +196,11 @@ def test_settings_validation():
 
 def test_cli_rejects_bad_input_before_running(tmp_path, scenes_dir, capsys):
     scene = str(scenes_dir / "conveyor_ch2.yaml")
-    assert C.main([scene, "--out", str(tmp_path), "--fill", "1.5"]) == 2
+    assert main(["conveyor", scene, "--out", str(tmp_path), "--fill", "1.5"]) == 2
     assert "fill" in capsys.readouterr().err
-    assert C.main([scene, "--out", str(tmp_path), "--fill", "0.5", "--shaft-radius", "0.02"]) == 2
+    assert main(["conveyor", scene, "--out", str(tmp_path), "--fill", "0.5", "--shaft-radius", "0.02"]) == 2
     assert "shaft_radius" in capsys.readouterr().err
-    assert C.main([scene, "--out", str(tmp_path), "--fill", "0.5", "--gather-time", "0.1"]) == 2
+    assert main(["conveyor", scene, "--out", str(tmp_path), "--fill", "0.5", "--gather-time", "0.1"]) == 2
     assert "gather_time" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())                         # nothing was settled or written
 

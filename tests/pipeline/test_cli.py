@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[2]
 TINY = str(ROOT / "scenes" / "tiny.yaml")
 
 
-@pytest.mark.parametrize("cmd", ["check", "dem", "cg", "fem", "figures", "report", "gallery", "run", "verify", "study", "effects", "schema"])
+@pytest.mark.parametrize("cmd", ["check", "dem", "cg", "fem", "conveyor", "figures", "report", "gallery", "run", "verify", "study", "effects", "schema"])
 def test_help_of_every_subcommand(cmd, capsys):
     assert cli.main([cmd, "--help"]) == 0
     assert "usage: rollcomp" in capsys.readouterr().out
@@ -31,6 +31,13 @@ def test_stage_not_built_exits_2(monkeypatch, capsys, tmp_path):
     monkeypatch.setitem(cli.STAGES, "fem", ("fem.no_such_module", "test"))
     assert cli.main(["--results", str(tmp_path), "fem", TINY]) == 2
     assert "not built yet" in capsys.readouterr().err
+
+
+def test_conveyor_refuses_a_scene_of_another_device(capsys, tmp_path):
+    """`rollcomp conveyor` runs conveyor scenes only: a B050H scene is bad input (exit 2), named in the message."""
+    assert cli.main(["--results", str(tmp_path), "conveyor", TINY]) == 2
+    assert "device.kind" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
 
 
 def test_verify_unknown_stage_is_usage_error(capsys):

@@ -34,12 +34,11 @@ Measurements (pure functions on particle arrays; the run only feeds them):
   η_fill = ⟨V̇⟩ / (V_P/L · v_z^screw) with the particle volume V_P actually present (no packing assumption).
 
 Modules: ``settings``, ``geometry`` (dimensions, walls, materials), ``formulas`` (eqs. 2.1-2.5), ``measurements``,
-``filling`` (the lattice), ``run`` (settle, tile, one point), ``sweeps`` (points and checks), ``files``, ``cli``
-(``python -m dem.scenes.conveyor``).
+``filling`` (the lattice), ``run`` (settle, tile, one point), ``sweeps`` (points and checks), ``files``, ``stage``
+(one point into its folder: ``rollcomp conveyor SCENE``, ``python -m dem.scenes.conveyor SCENE``).
 """
 from __future__ import annotations
 
-from .cli import main, settings_from_args
 from .files import read_settled, write_json, write_settled
 from .filling import lattice_fill
 from .formulas import efficiency, epsilon_from_fill, fill_from_epsilon, occupied_area, screw_velocities
@@ -55,5 +54,5 @@ __all__ = ["ConveyorError", "ConveyorSettings", "ConveyorGeometry", "conveyor_ge
            "build_materials", "epsilon_from_fill", "fill_from_epsilon", "occupied_area", "screw_velocities",
            "Unwrapper", "plane_crossings", "ThroughputMeter", "slice_levels", "LevelMeter", "velocity_means",
            "WindowMean", "efficiency", "lattice_fill", "settle", "tile_bed", "run_point", "SWEEPS", "sweep_points",
-           "sweep_args", "collapse_spread", "throughput_minimum", "sweep_checks", "main", "settings_from_args",
+           "sweep_args", "collapse_spread", "throughput_minimum", "sweep_checks",
            "write_json", "write_settled", "read_settled", "THESIS_SHAFTS", "THESIS_OMEGAS", "THESIS_MU_PC"]
