@@ -53,8 +53,7 @@ CATALOGUE = Catalogue(__name__, [
 THESIS_WIDTH = 2.25e-3  # Δ = 2.5 r_P, r_P = 0.9 mm
 
 
-def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
-    return CATALOGUE.record(name, quantity, unit, expected, measured, tolerance, parameters, rel_error)
+_case = CATALOGUE.record   # one verification case (pipeline.verification.Catalogue.record)
 
 
 # -- kernels ----------------------------------------------------------------------------------------

@@ -78,9 +78,7 @@ def _catalogue():
 CATALOGUE = _catalogue()
 
 
-def _case(name, quantity, unit, expected, measured, tol, params, absolute=False):
-    return CATALOGUE.record(name, quantity, unit, expected, measured, tol, params,
-                            abs(measured - expected) if absolute else None)
+_case = CATALOGUE.record   # one verification case (pipeline.verification.Catalogue.record)
 
 
 def hertz_theory(m_eff, r_eff, y_eff, v_rel):
@@ -283,8 +281,8 @@ def periodic_momentum_case(n_side=6, steps=2000, threads=1, tolerance=1e-12):
     crossed = int(np.sum(np.abs(sim.position[:, 2] - z_start) > 0.5 * L))
     params = {"n_particles": n0, "steps": steps, "dt": dt, "length": L, "restitution": 0.7, "mu_slide": 0.5,
               "rolling": "epsd2", "mu_roll": 0.1, "rebuilds": sim.n_rebuilds, "wrapped_particles": crossed}
-    return [_case("periodic_momentum", "momentum_drift", "1", 0.0, drift, tolerance, params, absolute=True),
-            _case("periodic_momentum", "particles_lost", "1", 0.0, float(n0 - sim.n), 0.0, params, absolute=True)]
+    return [_case("periodic_momentum", "momentum_drift", "1", 0.0, drift, tolerance, params),
+            _case("periodic_momentum", "particles_lost", "1", 0.0, float(n0 - sim.n), 0.0, params)]
 
 
 def _beside_liggghts(case, e):

@@ -75,9 +75,7 @@ def _catalogue():
 CATALOGUE = _catalogue()
 
 
-def _case(name, quantity, unit, expected, measured, tol, params, absolute=False):
-    return CATALOGUE.record(name, quantity, unit, expected, measured, tol, params,
-                            abs(measured - expected) if absolute else None)
+_case = CATALOGUE.record   # one verification case (pipeline.verification.Catalogue.record)
 
 
 # ------------------------------------------------------------------------------------------- theory
@@ -193,8 +191,8 @@ def path_cases(regime="plastic", n=200):
               "delta_max": d2, "delta_star": dstar, "k_e": ke2, "path_delta": "load 0->%.4g, unload, reload "
               "->%.4g, unload ->0 (%d samples)" % (d1, d2, len(path)), "n_samples": int(len(path))}
     name = f"cohesion_path_{regime}"
-    return [_case(name, "max_force_deviation", "-", 0.0, dev, 1e-12, params, absolute=True),
-            _case(name, "branch_point_force_deviation", "-", 0.0, bp_dev, 1e-12, params, absolute=True),
+    return [_case(name, "max_force_deviation", "-", 0.0, dev, 1e-12, params),
+            _case(name, "branch_point_force_deviation", "-", 0.0, bp_dev, 1e-12, params),
             _case(f"cohesion_delta0_{regime}", "delta0", "m", d02, x0, 1e-9, params),
             _case(f"cohesion_max_attraction_{regime}", "delta_min", "m", dmin2, xk, 1e-9, params),
             _case(f"cohesion_max_attraction_{regime}", "max_attraction", "N", kc * dmin2, -fk, 1e-9, params)]

@@ -4,8 +4,9 @@ Each verify module (``pipeline.cli.VERIFY``) carries a ``CATALOGUE``: one :class
 (name, quantity) with its tolerance, its reference and whether it is in the ``--quick`` set. The list is read
 without running a case. It cannot drift from the code:
 
-* the modules' ``_case`` helpers call :meth:`Catalogue.check` — a case that is not catalogued, or whose tolerance
-  differs from the catalogue's, raises (so the tests that run the case functions fail);
+* every case dict is made by :meth:`Catalogue.record` (the one case constructor; a module binds its catalogue's as
+  ``_case``), which calls :meth:`Catalogue.check` — a case that is not catalogued, or whose tolerance differs from
+  the catalogue's, raises (so the tests that run the case functions fail);
 * ``rollcomp verify`` compares what ``run_cases`` returned with the catalogue (:meth:`Catalogue.compare`): a
   catalogued case that did not run, or an uncatalogued one that did, is a failed case.
 

@@ -61,10 +61,6 @@ def _catalogue():
     ])
 
 
-def _case(name, quantity, unit, expected, measured, rel_error, tolerance, parameters):
-    return CATALOGUE.record(name, quantity, unit, expected, measured, tolerance, parameters, rel_error)
-
-
 def _shapes():
     """The analytic test shapes (B050H-like sizes, m): list of (label, add_* method name, args, kwargs)."""
     return [
@@ -85,6 +81,7 @@ def _shapes():
 
 
 CATALOGUE = _catalogue()
+_case = CATALOGUE.record   # one verification case (pipeline.verification.Catalogue.record)
 
 
 def distance_cases(quick=False, seed=12345):
@@ -122,12 +119,12 @@ def distance_cases(quick=False, seed=12345):
             if e >= worst[0]:
                 worst = (e, q.tolist(), dref)
         me = max(errs)
-        cases.append(_case(f"wall_distance_{label}", "max_distance_error", "m", 0.0, me, me / _R_SCALE, 1e-7,
+        cases.append(_case(f"wall_distance_{label}", "max_distance_error", "m", 0.0, me, 1e-7,
                            dict(shape=kind, shape_params={k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                                           for k, v in p.items()},
                                 n_points=len(errs), seed=seed, worst_point=worst[1], worst_reference=worst[2],
                                 reference="parametric patches, 64x64 sampling + brute-force zoom about the 3 best samples",
-                                rel_error_scale_m=_R_SCALE)))
+                                rel_error_scale_m=_R_SCALE), rel_error=me / _R_SCALE))
     return cases
 
 
@@ -231,10 +228,10 @@ def edge_continuity_cases(quick=False):
                       max_contacts_per_step=int(out_m[:, 2].max()), min_contacts_per_step=int(out_m[:, 2].min()))
         suffix = "" if inner else "_outer"
         fa = float(out_a[np.argmax(np.abs(out_m[:, 0] - out_a[:, 0])), 0])
-        cases.append(_case(f"stl_wall_edge_continuity{suffix}", "max_force_deviation", "-", 0.0, fdev, fdev, 0.01,
+        cases.append(_case(f"stl_wall_edge_continuity{suffix}", "max_force_deviation", "-", 0.0, fdev, 0.01,
                            dict(params, analytic_force_N=fa)))
         cases.append(_case(f"stl_wall_edge_continuity{suffix}_overlap", "max_overlap_deviation", "-", 0.0, ddev,
-                           ddev, 0.01, params))
+                           0.01, params))
     return cases
 
 
@@ -284,7 +281,7 @@ def helicoid_mesh_case(quick=False, seed=7):
         if dev >= worst:
             worst, worst_pt = dev, q.tolist()
         done += 1
-    return [_case("helicoid_mesh_force", "force_deviation", "-", 0.0, worst, worst, 0.01,
+    return [_case("helicoid_mesh_force", "force_deviation", "-", 0.0, worst, 0.01,
                   dict(helicoid={k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in p.items()},
                        sphere_radius_m=r, Ystar_Pa=Ystar, overlap_m=delta0, triangulation_edge_m=res,
                        n_triangles=int(Fh.shape[0]), n_points=n_pts, seed=seed, worst_point=worst_pt,
@@ -333,7 +330,7 @@ def dynamic_flat_mesh_case(t_end=0.04):
     A, M = traces
     path = float(np.sum(np.linalg.norm(np.diff(A, axis=0), axis=1)))
     dev = float(np.max(np.linalg.norm(A - M, axis=1)) / path)
-    return [_case("stl_wall_dynamic_flat_mesh", "max_trajectory_deviation", "-", 0.0, dev, dev, 1e-6,
+    return [_case("stl_wall_dynamic_flat_mesh", "max_trajectory_deviation", "-", 0.0, dev, 1e-6,
                   dict(sphere_radius_m=r, x0_m=x0[0].tolist(), v0_m_s=v0[0].tolist(), dt_s=dt, t_end_s=t_end,
                        youngs_Pa=1e7, poisson=0.3, density=1560.0, wall="rigid", restitution=0.5, mu_slide=0.3,
                        mesh="square 0.02 m, 12x12 cells, 288 triangles in y = 0", path_length_m=path,

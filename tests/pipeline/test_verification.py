@@ -40,7 +40,8 @@ def test_case_helper_refuses_uncatalogued_case(modname):
         mod.CATALOGUE.check("no_such_case", entry.quantity, entry.tolerance)
     with pytest.raises(CatalogueError, match="tolerance"):
         mod.CATALOGUE.check(entry.name, entry.quantity, entry.tolerance * 2 + 1)
-    assert "CATALOGUE.record(" in Path(mod.__file__).read_text()   # the module's _case goes through the catalogue
+    with pytest.raises(CatalogueError, match="not in the CATALOGUE"):   # the module's _case goes through it
+        mod._case("no_such_case", entry.quantity, "1", 1.0, 1.0, entry.tolerance, {})
 
 
 def test_compare_fails_drift_both_ways():
