@@ -29,7 +29,8 @@ def one(refine: float, degree: int, solver: str, steps: int) -> dict:
 
     from fem.dpc import load_table
     from fem.flow import FlowSettings, NipFlow
-    from fem.stage import FEMSettings, _default_speed, uniform_inlet
+    from fem.feeds import uniform_inlet
+    from fem.scene_settings import FEMSettings, default_speed
     from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh
 
     geo = NipGeometry(z_in=0.19)
@@ -39,7 +40,7 @@ def one(refine: float, degree: int, solver: str, steps: int) -> dict:
     comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
     mesh, ft = build_nip_mesh(geo, mp, comm)
-    fl = NipFlow(mesh, ft, geo, st.flow, load_table(), uniform_inlet(_default_speed(st)))
+    fl = NipFlow(mesh, ft, geo, st.flow, load_table(), uniform_inlet(default_speed(st)))
     t1 = time.perf_counter()
     fl.initialise()
     t2 = time.perf_counter()

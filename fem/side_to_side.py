@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-__all__ = ["first_harmonic", "side_to_side", "lag", "verdict"]
+__all__ = ["first_harmonic", "side_to_side", "lag", "verdict", "side_to_side_record"]
 
 
 def _fit(t, y, period: float) -> np.ndarray:
@@ -76,3 +76,35 @@ def verdict(rec: dict, what: str = "amplitude") -> str:
     record."""
     r = rec.get(f"{what}_resolved")
     return "no noise band" if r is None else ("resolved" if r else "not resolved")
+
+
+def side_to_side_record(st, series: dict, band: dict | None) -> dict:
+    """metrics.json ``side_to_side`` (fem/side_to_side.py): over the last screw period, the first harmonic of the
+    ribbon density and roll pressure at A and B and of A − B, resolved against the noise band's replicates, and
+    the lag of the ribbon's side-to-side difference behind the inlet's."""
+    t = np.asarray(series["times"], float)
+    n = max(1, int(round(st.period / st.flow.dt)))
+    last = slice(max(0, len(t) - n), None)
+    tl = t[last]
+    rep = (lambda k: band.get(f"{k}_replicates")) if band else (lambda k: None)
+    out = {"times_s": [float(tl[0]), float(tl[-1])], "period_s": st.period}
+    for q in ("density", "pressure"):
+        a, b = (np.asarray(series[f"{q}_{s}"], float)[last] for s in ("A", "B"))
+        zero = np.zeros_like(a)
+        z_rep = None if rep(f"{q}_A") is None else [zero] * len(rep(f"{q}_A"))
+        out[q] = side_to_side(tl, a, b, st.period, rep(f"{q}_A"), rep(f"{q}_B"))
+        out[f"{q}_A"] = side_to_side(tl, a, zero, st.period, rep(f"{q}_A"), z_rep)
+        out[f"{q}_B"] = side_to_side(tl, b, zero, st.period, rep(f"{q}_B"), z_rep)
+    vz = series.get("inlet_velocity_z")
+    if vz is not None and len(vz) == len(t):
+        vz = np.asarray(vz, float)[last]                      # (t, y, x) on the inlet plane
+        nx = vz.shape[2]
+        xs = np.linspace(-0.5, 0.5, nx) * st.geometry.w_roll
+        iA = int(np.argmin(np.abs(xs - (-0.5 * st.geometry.w_roll + st.trace_offset))))
+        iB = int(np.argmin(np.abs(xs - (0.5 * st.geometry.w_roll - st.trace_offset))))
+        d_in = np.nanmean(vz[:, :, iA], axis=1) - np.nanmean(vz[:, :, iB], axis=1)
+        m_in, a_in, p_in = first_harmonic(tl, d_in, st.period)
+        out["inlet_velocity_z"] = {"mean_difference": m_in, "amplitude": a_in, "phase_rad": p_in}
+        out["lag_inlet_to_gap_s"] = lag(p_in, out["density"]["phase_rad"], st.period)
+        out["lag_inlet_to_gap_periods"] = out["lag_inlet_to_gap_s"] / st.period
+    return out

@@ -2,7 +2,8 @@
 
 Each case returns the dict of the verification interface.  ``quick=True`` runs the CI variants: a short nip domain
 (the last 2 cm before the gap, roll angle ≤ 23.5°) on a coarse hex mesh; the full variants use the whole domain
-from the inlet plane z1 and finer meshes.
+from the inlet plane z1 and finer meshes.  Every case runs the scenes' model (the scene schema's defaults,
+fem/flow/settings.py) but for the values it sets, each with its reason.
 """
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_e
 
 def _base(quick: bool, **flow_kw):
     from fem.flow import FlowSettings
-    from fem.stage import FEMSettings
+    from fem.scene_settings import FEMSettings
     from meshes.nip_mesh import NipGeometry, NipMeshParams
     if quick:
         geo = NipGeometry(z_in=0.19)
@@ -65,10 +66,12 @@ def _uniform_run(quick: bool):
     """Uniform inlet, frictionless seals, marched to a steady state (shared by two cases)."""
     key = ("uniform", quick)
     if key not in _CACHE:
-        from fem.stage import _default_speed, run_settings, uniform_inlet
+        from fem.feeds import uniform_inlet
+        from fem.nip_run import run_settings
+        from fem.scene_settings import default_speed
         st = _base(quick, seal_friction=0.0)      # frictionless seals: the solution is uniform over the width
         st = replace(st, t_end=3.25 if quick else 8.0, record_from=0.0)
-        U = _default_speed(st)
+        U = default_speed(st)
         m = run_settings(st, uniform_inlet(U))
         _CACHE[key] = (st, U, m)
     return _CACHE[key]
@@ -111,13 +114,12 @@ def _johanson_run(quick: bool, mesh: tuple[int, int] | None = None):
     key = ("johanson", quick, mesh)
     if key not in _CACHE:
         from fem.johanson import johanson_for_dpc
-        from fem.stage import run_settings, uniform_inlet
-        # the finest mesh and the smallest friction smoothing measured (docs/fem-flow.md: the FEM nip angle grows
-        # with both, 5.3° on 6 x 2 x 3 Q2 with v_0 = 0.1 ω_R R, 11.9° on 24 x 8 x 1 Q1 with v_0 = 0.02 ω_R R);
-        # one element layer across the width: uniform inlet and frictionless seals make the solution x-independent
+        from fem.feeds import uniform_inlet
+        from fem.nip_run import run_settings
+        # a small friction smoothing: the FEM nip angle grows with v_0 (docs/fem-flow.md); one element layer across
+        # the width: uniform inlet and frictionless seals make the solution x-independent
         st = _base(quick, seal_friction=0.0, friction_smoothing_rel=0.02)
-        # the time-converged step of the mesh study (TIME_CONVERGED_STEPS): at T_S/24 the per-step nip angle
-        # jumped over 5-20 deg and the peak was 2.00x Johanson's; at T_S/96 12.3-12.8 deg and 3.0x (measured)
+        # the time step of the mesh study (TIME_CONVERGED_STEPS): the time error below the mesh error
         n_z, n_y = mesh or ((24, 8) if quick else (36, 8))
         st = replace(st, mesh=replace(st.mesh, n_z=n_z, n_y=n_y, n_x=1), n_x_out=3, n_angle_out=49,
                      flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
@@ -134,9 +136,8 @@ def _johanson_run(quick: bool, mesh: tuple[int, int] | None = None):
 
 def _johanson_alpha(st, **kw) -> float:
     """Johanson's α for the case's powder and rolls with other input choices (``johanson_for_dpc`` keywords), for
-    the record: ``K_method="secant"`` (K from the die curve's secant over [ρ_in, ρ_gap]: 10.3° against the
-    least-squares 12.2° for the B050H rolls) or ``delta_at="mean"`` (δ from the mean β over the nip region's
-    densities, the choice before the ninth session: 17.3°); docs/johanson.md."""
+    the record: ``K_method="secant"`` (K from the die curve's secant over [ρ_in, ρ_gap]) or ``delta_at="mean"``
+    (δ from the mean β over the nip region's densities); docs/johanson.md."""
     from fem.johanson import johanson_for_dpc
     g, fl = st.geometry, st.flow
     res, _ = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.inlet_density, mu_wall=fl.roll_friction,
@@ -147,8 +148,7 @@ def _johanson_alpha(st, **kw) -> float:
 def johanson_feed(theta, pressure, delta: float, phi_w: float) -> tuple[float, float]:
     """Where and at what pressure Johanson's slip region (J1) is fed from a FEM profile ``pressure(theta)``
     (theta ascending, rad; Pa): at the FEM's most upstream angle, or at Johanson's top angle π/2 − ν if the FEM
-    domain reaches higher (the full domain's 36.9° against 24.3° for MCC and μ = 0.4) — the slip gradient is
-    positive only below π/2 − ν, and ``johanson_rolling`` refuses a feed angle above it."""
+    domain reaches higher: the slip gradient is positive only below π/2 − ν."""
     from fem.johanson import johanson_nu
     th = np.asarray(theta, float)
     th_feed = min(float(th[-1]), 0.5 * np.pi - johanson_nu(delta, phi_w) - 1e-9)
@@ -175,13 +175,10 @@ def case_johanson_peak_pressure_ratio(quick: bool = False, mesh: tuple[int, int]
     Peak pressure: Johanson's own prediction for this powder, σ_α = σ_die(ρ_α) at ρ_α = ρ_in (``johanson_for_dpc``
     with anchor "die"): his nip region starts where the powder, still at ρ_α, begins to compact, i.e. where it
     stands on its compaction curve, and σ = σ_α (ρ/ρ_α)^K is a fit of that curve only if (ρ_α, σ_α) lies on it.
-    The FEM's inlet is near that state (≈ 1 MPa at ρ_in on the quick domain, σ_die(0.30) = 0.89 MPa).  Reported
-    with a factor-2 tolerance either way (rel_error = max(r, 1/r) − 1 ≤ 1): Johanson's gap pressures are generally
+    Reported with a factor-2 tolerance either way (rel_error = max(r, 1/r) − 1 ≤ 1): Johanson's gap pressures are generally
     larger than the FEM's (same source), and σ_max/σ_α = (ρ_gap/ρ_α)^K is exponential in K (docs/johanson.md).
     Also recorded: Johanson's whole model fed at the FEM's inlet pressure and angle (slip region J1 down to α, then
-    J2; the anchor of the seventh and eighth sessions: its σ_α exceeds σ_die(ρ_α) several times, a state a DPC
-    powder at ρ_α cannot carry without compacting, and it follows the FEM's mesh-dependent inlet pressure), the
-    nip region J2 fed at the FEM's own pressure at Johanson's α, and the FEM's pressure and density at α."""
+    J2), the nip region J2 fed at the FEM's own pressure at Johanson's α, and the FEM's pressure and density at α."""
     from fem.johanson import johanson_rolling
     st, U, res, info, m = _johanson_run(quick, mesh)
     s = m["_series"]
@@ -299,11 +296,10 @@ def _periodic_run(quick: bool):
     """Periodic inlet u_z = U (1 + a sin(2πt/T_S − πx/w)), seals with μ = 0.4, marched past the transient and
     recorded over two screw periods (shared by the period and the periodic mass-balance cases).
 
-    The full domain runs at T_S/48: at T_S/24 its Newton cuts 0–11 steps a period and the stored mass scatters by
-    ±1–2.5 % of a period's inflow from period to period without settling (15 s measured); at T_S/48 no step is cut
-    and the storage per period decays geometrically, −3.8, −1.9, −0.59, −0.14, −0.03, −0.008 % (periods ending
-    3.75–10 s; docs/notes/2026-12-fem-flow-history.md, "Eleventh session")."""
-    from fem.stage import _default_speed, periodic_inlet, run_settings
+    The full domain runs at T_S/48: at T_S/24 its Newton cuts steps and the stored mass does not settle."""
+    from fem.feeds import periodic_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import default_speed
     key = ("periodic", quick)
     if key not in _CACHE:
         st = _base(quick)
@@ -312,7 +308,7 @@ def _periodic_run(quick: bool):
             st = replace(st, flow=replace(st.flow, dt=T / 48))
         t_tr = 2.5 if quick else 4.0
         st = replace(st, t_end=t_tr + 2.0 * T + 1e-9, record_from=t_tr)
-        U = _default_speed(st)
+        U = default_speed(st)
         amp = 0.2
         m = run_settings(st, periodic_inlet(U, amp, T, st.geometry.w_roll))
         _CACHE[key] = (st, U, amp, m)
@@ -348,10 +344,12 @@ def case_mass_balance_tiny_nip(quick: bool = False) -> dict:
     """The tiny scene's nip (rolls d = 6 cm, w = 3 cm, gap 4.5 mm, 40 rpm; T_S = 0.3125 s; Q1, μ = 0.4 on rolls, seals
     and walls) cut at 45° roll angle, uniform feed at the mass-balance ribbon density 0.65: in steady state the
     outlet mass rate over the last period equals the inflow within 1 %, with storage and clipped mass below 1 %.
-    The full tiny domain (inlet at 75°) jams at the density ceiling instead (docs/notes/2026-12-fem-flow-history.md, "Mass"); this case
-    shows that the scheme conserves mass on this geometry where the nip can pass the feed."""
+    The full tiny domain (inlet at 75°) jams at the density ceiling instead; this case shows that the scheme
+    conserves mass on this geometry where the nip can pass the feed."""
     from fem.flow import FlowSettings
-    from fem.stage import RATE0_REL_MIN, FEMSettings, _default_speed, run_settings, uniform_inlet
+    from fem.feeds import uniform_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import FEMSettings, RATE0_REL_MIN, default_speed
     from meshes.nip_mesh import NipGeometry, NipMeshParams
     R, z_gap = 0.03, 0.074
     geo = NipGeometry(d_roll=2 * R, w_roll=0.03, gap=0.0045, w_chamber=0.05,
@@ -363,7 +361,7 @@ def case_mass_balance_tiny_nip(quick: bool = False) -> dict:
     st = FEMSettings(geometry=geo, mesh=NipMeshParams(n_z=8, n_y=3, n_x=8 if quick else 16), flow=flow, period=T,
                      t_end=(3 if quick else 6) * T, ribbon_density_target=0.65, fields_every=0, n_x_out=5,
                      n_angle_out=9)
-    U = _default_speed(st)
+    U = default_speed(st)
     m = run_settings(st, uniform_inlet(U))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
     c = _case("mass_balance_tiny_nip", "outlet_mass_rate_last_period", "m^3/s (relative density x volume rate)",
@@ -411,11 +409,11 @@ def _richardson(v, h_ratio: float) -> tuple[float, float]:
 
 #: observed orders accepted as consistent with the scheme: the roll pressure is a stress, one derivative of the Q1
 #: velocity, so its formal pointwise order is 1 (at most 2 where it superconverges); an order far outside this
-#: range on three meshes means they are not in the asymptotic range (the 3.9 of the previous session was such a case)
+#: range on three meshes means they are not in the asymptotic range
 ORDER_RANGE = (0.5, 2.5)
 
 #: time steps per screw period of the cases that need the time error below the mesh error (mesh convergence,
-#: Johanson): see the mesh-convergence docstring for the measurement behind 96
+#: Johanson)
 TIME_CONVERGED_STEPS = 96
 
 
@@ -423,30 +421,22 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     """Peak roll pressure of the marched (density-transported) steady state on 3 meshes refined by 2 in the profile.
 
     Uniform inlet, frictionless seals, so the solution does not vary over the width and one element layer in x is
-    enough; velocity Q1 (the scene default).  Each mesh is marched to t_end (quick: 3.25 s, where the inlet and
-    outlet mass rates of the three meshes agree within 1e-2, measured) and the peak is averaged over the last
-    period.  The time step is T_S/96 (``TIME_CONVERGED_STEPS``), not the T_S/24 of the other cases: a mesh study
-    needs the time error below the mesh error, and at T_S/24 it is not (measured on 24 × 8: the peak is 21.96,
-    23.96, 24.67 MPa at T_S/24, /48, /96, with 22–29 Newton step cuts at T_S/24 and none at T_S/96; the three-mesh
-    sequence at T_S/24 was not monotone, at T_S/96 it is).  The pressure is sampled every 0.1° of roll angle (241
-    points on the quick domain): the peak sits one to two elements upstream of the outlet row (the ribbon-speed
-    outlet lowers the pressure on the last row), and the 13 samples (2° apart) used before missed it on meshes
-    whose last element spans less than 2°.
+    enough.  Each mesh is marched to t_end and the peak is averaged over the last period, at T_S/96
+    (``TIME_CONVERGED_STEPS``): a mesh study needs the time error below the mesh error.  The pressure is sampled
+    every 0.1° of roll angle: the peak sits one to two elements upstream of the outlet row.
     Richardson on the finest three meshes: observed order p = log2(|P1 − P2| / |P2 − P3|),
     P∞ = P3 + (P3 − P2)/(2^p − 1).  Passed when the differences shrink, the observed order lies in ORDER_RANGE
     (consistent with the scheme) and the finest value is within 5 % of P∞.  The roll force per unit width, its
-    order and the peak angle are reported alongside.
-    The full case runs a fourth mesh (profile ×8, 96 × 24) and gates the finest three: its coarsest mesh, 12 × 3,
-    has three elements across the gap, and the order of 12 × 3 / 24 × 6 / 48 × 12 was 2.93 (ninth session),
-    outside ORDER_RANGE, i.e. not yet in the asymptotic range; that triplet's order is reported too.  Measured
-    (tenth session): 20.75 / 24.90 / 25.45 / 25.78 MPa, order 0.72 on the finest three, P∞ 26.30 MPa, the finest
-    2.0 % below it; 96 × 24 alone costs 78 min CPU."""
-    from fem.stage import _default_speed, run_settings, uniform_inlet
+    order and the peak angle are reported alongside.  The full case runs a fourth mesh (profile ×8) and gates the
+    finest three (its coarsest mesh is not in the asymptotic range); the coarsest triplet's order is reported too."""
+    from fem.feeds import uniform_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import default_speed
     st = _base(quick, seal_friction=0.0)      # frictionless seals: one element layer across the width suffices
     st = replace(st, flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
     na = 241 if quick else 481
     st = replace(st, t_end=3.25 if quick else 5.0, record_from=0.0, n_x_out=3, n_angle_out=na)
-    U = _default_speed(st)
+    U = default_speed(st)
     refs = (1.0, 2.0, 4.0) if quick else (1.0, 2.0, 4.0, 8.0)
     rows, dofs, mass = [], [], []
     for r in refs:
@@ -473,7 +463,8 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
                "order_range_accepted": list(ORDER_RANGE), "peak_angle_deg": [r["peak_angle_deg"] for r in rows],
                "pressure_at_gap_Pa": [r["p_gap"] for r in rows], "force_per_width_N_m": forces,
                "force_observed_order": order_f, "force_richardson_N_m": f_inf, "n_angle_samples": na,
-               "mass_balance_rel_error": mass, "t_end_s": st.t_end, "dt_s": st.flow.dt, "velocity_degree": 1,
+               "mass_balance_rel_error": mass, "t_end_s": st.t_end, "dt_s": st.flow.dt,
+               "velocity_degree": st.flow.velocity_degree,
                "quick": quick,
                "what": "marched steady state (density transported), mean over the last period"},
               rel_error=rel)
@@ -485,8 +476,8 @@ def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dic
     """Single column of elements in confined uniaxial compaction (FE solve of the flow stress, density advanced by
     mass conservation from the FE rate) against the direct die integration of fem.material.die.
 
-    Q2 hexahedra need quadrature degree 4 (3×3×3 Gauss points): with degree 2 or 3 (2×2×2, reduced integration) this
-    column converges to a spurious hourglass state with alternating compaction and dilation (σ_zz 65 % off)."""
+    Q2 hexahedra (``fem.velocity_degree: 2``) need quadrature degree 4 (3×3×3 Gauss points): with 2×2×2 points this
+    column converges to a spurious hourglass state with alternating compaction and dilation (``qdeg=2`` shows it)."""
     import dolfinx_solver  # noqa: F401
     import basix.ufl
     import dolfinx
@@ -585,20 +576,20 @@ def _signal_run(quick: bool, scheme: str, steps: int, extrapolate: bool = False)
     """The periodic-inlet run of :func:`case_inlet_signal_survival` with one time scheme and step; cached.
 
     The quick domain (the last 2 cm, 6 × 2 × 3), and for the full variant the same domain on a mesh refined by 2 in
-    the profile: the full verification domain (from z1, 12 × 3 × 6, Q1) does not settle in 8 periods with this inlet
-    (stored mass ±10–20 % of a period's inflow per period, gap mean density 0.50–0.69 between the runs, measured)."""
+    the profile: the full verification domain (from z1) does not settle in 8 periods with this inlet."""
     import time
     key = ("signal", quick, scheme, steps, extrapolate)
     if key not in _CACHE:
-        from fem.stage import _default_speed, run_settings
+        from fem.nip_run import run_settings
+        from fem.scene_settings import default_speed
         st = _base(True, time_scheme=scheme, velocity_extrapolation=extrapolate)
         if not quick:
             st = replace(st, mesh=replace(st.mesh, n_z=2 * st.mesh.n_z, n_y=2 * st.mesh.n_y))
         T = st.period
-        n_per = 4 if quick else 5       # the gap amplitude settles to 1 % within 3 periods (quick mesh)
+        n_per = 4 if quick else 5       # the gap amplitude settles within 3 periods
         st = replace(st, flow=replace(st.flow, dt=T / steps), t_end=n_per * T + 1e-9, record_from=(n_per - 2) * T,
                      fields_every=0, n_x_out=5, n_angle_out=13)
-        U = _default_speed(st)
+        U = default_speed(st)
         amp = 0.2
         c0 = time.process_time()
         m = run_settings(st, _uniform_sine_inlet(U, amp, T))
@@ -627,7 +618,7 @@ SIGNAL_SCHEME = ("bdf2", 48, True)      # the scenes' density step: BDF2 advecte
 
 
 def case_inlet_signal_survival(quick: bool = False) -> dict:
-    """A width-uniform periodic inlet u_z = U (1 + 0.2 sin(2πt/T_S)) (Q1, μ = 0.4, the quick domain; full: its
+    """A width-uniform periodic inlet u_z = U (1 + 0.2 sin(2πt/T_S)) (the scenes' model, the quick domain; full: its
     mesh refined by 2, :func:`_signal_run`): the first harmonic of the gap density (width mean on the mid-plane,
     fit at T_S over the last period with a linear trend) with the scenes' scheme (``SIGNAL_SCHEME``: BDF2 with the
     extrapolated advecting velocity u* at T_S/48) against the same scheme at T_S/96 (quick) or T_S/192 (full),
@@ -646,7 +637,7 @@ def case_inlet_signal_survival(quick: bool = False) -> dict:
     T = ref["st"].period
     par = {"inlet_amplitude": ref["inlet_amplitude"], "inlet_speed_m_s": ref["inlet_speed_m_s"],
            "period_s": T, "chosen_scheme": f"{scheme}, T_S/{steps}, " + ("u*" if extrapolate else "u_n"),
-           "reference_steps_per_period": n_ref, "velocity_degree": 1,
+           "reference_steps_per_period": n_ref, "velocity_degree": ref["st"].flow.velocity_degree,
            "mesh_nz_ny_nx": [ref["st"].mesh.n_z, ref["st"].mesh.n_y, ref["st"].mesh.n_x],
            "transit_time_s": ref["transit_s"], "transit_over_period": ref["transit_s"] / T,
            "quick": quick, "n_periods": round(ref["st"].t_end / T)}

@@ -2,7 +2,7 @@
 
 The quick scene's nip (scenes/b050h_quick.yaml: inlet on the rolls at 35°, 4 mm mesh; the full variant: the
 standard scene's 2.9 mm mesh) fed uniformly for a ribbon density of 0.6, from a cold start (ρ = ρ_in everywhere).
-The march stops at the periodic criterion (fem/stage.py ``_settled_run``); a second, long march (12 T_S quick,
+The march stops at the periodic criterion (fem/flow/march.py ``settled_run``); a second, long march (12 T_S quick,
 24 T_S full) is the reference the stopped state must equal.
 """
 from __future__ import annotations
@@ -41,7 +41,7 @@ def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_e
 
 
 def _settings(quick: bool):
-    from fem.stage import settings_from_scene
+    from fem.scene_settings import settings_from_scene
     from pipeline.scene import load_scene
     scene = load_scene(ROOT / "scenes" / ("b050h_quick.yaml" if quick else "b050h_standard.yaml"))
     st = settings_from_scene(scene)
@@ -49,9 +49,11 @@ def _settings(quick: bool):
 
 
 def _runs(quick: bool):
-    from fem.stage import _default_speed, run_settings, uniform_inlet
+    from fem.feeds import uniform_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import default_speed
     st = _settings(quick)
-    f = uniform_inlet(_default_speed(st))
+    f = uniform_inlet(default_speed(st))
     m = run_settings(st, f, progress="off")
     ref = run_settings(replace(st, t_end=(12 if quick else 24) * st.period, t_max=None), f, progress="off")
     return st, m, ref

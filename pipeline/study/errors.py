@@ -29,7 +29,7 @@ def phase_lag(times, inlet, response, period: float) -> float:
     """Lag of ``response`` behind ``inlet`` at the screw period T, in periods (0 ≤ lag < 1): each series is fitted
     by least squares with a + b sin(2πt/T) + c cos(2πt/T), i.e. a + A sin(2πt/T + φ), and lag = (φ_in − φ_resp)/2π
     mod 1 (the FEM output: the density at A behind the inlet mass rate, over the last third of the run)."""
-    from fem.stage import periodic_stats   # the FEM stage, loaded for FEM rungs only; the fit of metrics.json
+    from fem.metrics import periodic_stats   # the FEM stage, loaded for FEM rungs only; the fit of metrics.json
     t = np.asarray(times, float)
     phi_in, phi_resp = (periodic_stats(t, np.asarray(y, float), period)["phase_rad"] for y in (inlet, response))
     return float(((phi_in - phi_resp) / (2 * np.pi)) % 1.0)

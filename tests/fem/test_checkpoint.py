@@ -1,4 +1,4 @@
-"""FEM checkpoint/restart and the march to the periodic state (fem/flow/checkpoint.py, fem.stage.run_settings).
+"""FEM checkpoint/restart and the march to the periodic state (fem/flow/checkpoint.py, fem.nip_run.run_settings).
 
 On the tiny scene's nip cut at 45° (tests/fem/test_flow_tiny_nip.py: steady within three periods): a run stopped
 after one period and resumed from its checkpoint repeats the uninterrupted two-period run; a checkpoint of another
@@ -11,13 +11,13 @@ import h5py  # noqa: F401  -- before dolfinx
 import numpy as np
 import pytest
 
-from fem.stage import period_budget
+from fem.flow.march import period_budget
 
 pytest.importorskip("dolfinx_solver")
 
 
 def _settings(**kw):
-    from fem.stage import settings_from_scene
+    from fem.scene_settings import settings_from_scene
     from pipeline.scene import load_scene
     st = settings_from_scene(load_scene("scenes/tiny.yaml"))
     g = st.geometry
@@ -27,8 +27,10 @@ def _settings(**kw):
 
 
 def _run(st, outdir, inlet_id="uniform-test"):
-    from fem.stage import _default_speed, run_settings, uniform_inlet
-    return run_settings(st, uniform_inlet(_default_speed(st)), outdir=outdir, inlet_id=inlet_id)
+    from fem.feeds import uniform_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import default_speed
+    return run_settings(st, uniform_inlet(default_speed(st)), outdir=outdir, inlet_id=inlet_id)
 
 
 def test_period_budget_of_a_linear_fill():

@@ -6,7 +6,8 @@ import pytest
 
 from fem.flow.feed_transport import carried_inlet, section_rate
 from fem.nip_estimates import domain_mass_estimates
-from fem.stage import FEMSettings, _settled_run, map_changes
+from fem.flow.march import map_changes, settled_run
+from fem.scene_settings import FEMSettings
 from meshes.nip_mesh import NipGeometry
 
 T = 1.25
@@ -62,10 +63,10 @@ def _budget(storages, changes):
 
 def test_one_lucky_period_does_not_stop_the_march():
     st = FEMSettings(periodic_tolerance=0.01, periodic_map_tolerance=0.01)
-    assert not _settled_run(_budget([None, 0.2, 0.001], [None, 0.3, 0.002]), st)      # one good period
-    assert not _settled_run(_budget([None, 0.001, 0.05], [None, 0.002, 0.002]), st)   # good, then storing again
-    assert not _settled_run(_budget([None, 0.001, 0.001], [None, 0.002, 0.05]), st)   # map still changing
-    assert _settled_run(_budget([None, 0.2, 0.001, 0.0005], [None, 0.3, 0.004, 0.001]), st)
+    assert not settled_run(_budget([None, 0.2, 0.001], [None, 0.3, 0.002]), st)      # one good period
+    assert not settled_run(_budget([None, 0.001, 0.05], [None, 0.002, 0.002]), st)   # good, then storing again
+    assert not settled_run(_budget([None, 0.001, 0.001], [None, 0.002, 0.05]), st)   # map still changing
+    assert settled_run(_budget([None, 0.2, 0.001, 0.0005], [None, 0.3, 0.004, 0.001]), st)
 
 
 def test_map_change_compares_whole_periods():

@@ -36,7 +36,8 @@ def test_bad_settings_name_the_parameter():
 def test_overfeed_is_reported_before_solving():
     from fem.dpc import load_table
     from fem.flow import NipFlow
-    from fem.stage import uniform_inlet
+    from fem.flow.inlet import check_feed
+    from fem.feeds import uniform_inlet
     from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh
     geo = NipGeometry(z_in=0.19)
     mesh, ft = build_nip_mesh(geo, NipMeshParams(n_z=6, n_y=2, n_x=3))
@@ -45,7 +46,7 @@ def test_overfeed_is_reported_before_solving():
     U = 1.2 * geo.gap * geo.w_roll * 0.63 * geo.radius / (0.3 * a_in)
     fl = NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24), load_table(), uniform_inlet(U))
     with pytest.raises(InletOverfeedError, match=r"ribbon density of 1\.[0-9]+ .*ceiling 0.99"):
-        fl.check_feed([0.0])
+        check_feed(fl, [0.0])
     assert not fl.started
 
 
@@ -73,7 +74,7 @@ def test_periodic_state_mass_balance():
 
 def test_settings_from_scene_maps_the_b050h_values():
     from pipeline.scene import load_scene
-    from fem.stage import settings_from_scene
+    from fem.scene_settings import settings_from_scene
     sc = load_scene("scenes/b050h_paper.yaml")
     st = settings_from_scene(sc)
     g = st.geometry

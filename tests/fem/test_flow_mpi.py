@@ -14,13 +14,15 @@ pytest.importorskip("dolfinx_solver")
 _SCRIPT = textwrap.dedent("""
     import h5py, sys, numpy as np
     from mpi4py import MPI
-    from fem.stage import FEMSettings, run_settings, periodic_inlet, _default_speed
+    from fem.feeds import periodic_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import FEMSettings, default_speed
     from fem.flow import FlowSettings
     from meshes.nip_mesh import NipGeometry, NipMeshParams
     geo = NipGeometry(z_in=0.19)
     st = FEMSettings(geometry=geo, mesh=NipMeshParams(n_z=6, n_y=2, n_x=3), flow=FlowSettings(dt=1.25 / 24),
                      t_end=float(sys.argv[2]) * 1.25 / 24, n_x_out=9, n_angle_out=11)
-    m = run_settings(st, periodic_inlet(_default_speed(st), 0.2, 1.25, geo.w_roll), outdir=sys.argv[1],
+    m = run_settings(st, periodic_inlet(default_speed(st), 0.2, 1.25, geo.w_roll), outdir=sys.argv[1],
                      inlet_id=sys.argv[3] if len(sys.argv) > 3 else "")
     s = m["_series"]
     if MPI.COMM_WORLD.rank == 0:

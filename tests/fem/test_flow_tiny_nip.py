@@ -14,14 +14,16 @@ pytest.importorskip("dolfinx_solver")
 
 
 def test_tiny_nip_from_45_degrees_balances_mass():
-    from fem.stage import _default_speed, run_settings, settings_from_scene, uniform_inlet
+    from fem.feeds import uniform_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import default_speed, settings_from_scene
     from pipeline.scene import load_scene
     st = settings_from_scene(load_scene("scenes/tiny.yaml"))
     g = st.geometry
     geo = replace(g, z_in=g.z_gap - g.radius * math.sin(math.radians(45.0)))
     st = replace(st, geometry=geo, mesh=replace(st.mesh, n_z=8), t_end=3 * st.period, ribbon_density_target=0.65,
                  fields_every=0, n_x_out=5, n_angle_out=9, z_cg=None)       # fed on the 45° plane itself
-    U = _default_speed(st)
+    U = default_speed(st)
     m = run_settings(st, uniform_inlet(U))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
     assert qi == pytest.approx(st.flow.inlet_density * U * float(geo.area(geo.z_in)), rel=1e-9)   # the prescribed feed
@@ -39,7 +41,9 @@ def test_full_tiny_nip_balances_mass_with_the_conserving_ceiling():
     0.65), 12 screw periods: the outflow equals the inflow within 1 % over the last period, nothing is clipped, the
     gap compacts, and the mass the ceiling moved is reported (> 1 % here: the plug upstream of the gap sits at the
     ceiling)."""
-    from fem.stage import run_settings, settings_from_scene, uniform_inlet
+    from fem.feeds import uniform_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import settings_from_scene
     from pipeline.scene import load_scene
     st = settings_from_scene(load_scene("scenes/tiny.yaml"))
     assert st.flow.ceiling_mode == "conserve" and st.flow.density_ceiling == 0.999      # the scene defaults
@@ -64,14 +68,16 @@ def test_last_period_budget_closes_while_filling(extra_steps):
     in a transient (1.5 periods from ρ_in: 7 % of the inflow stored); the storage once started from the window's
     first step and missed one step (residual 1.4 % of the inflow here).  With an end 0.4 steps past a whole step
     the run ends on a short step; the period means once weighted it as a whole one."""
-    from fem.stage import _default_speed, run_settings, settings_from_scene, uniform_inlet
+    from fem.feeds import uniform_inlet
+    from fem.nip_run import run_settings
+    from fem.scene_settings import default_speed, settings_from_scene
     from pipeline.scene import load_scene
     st = settings_from_scene(load_scene("scenes/tiny.yaml"))
     g = st.geometry
     geo = replace(g, z_in=g.z_gap - g.radius * math.sin(math.radians(45.0)))
     st = replace(st, geometry=geo, mesh=replace(st.mesh, n_z=8), t_end=1.5 * st.period + extra_steps * st.flow.dt,
                  ribbon_density_target=0.65, fields_every=0, n_x_out=5, n_angle_out=9, z_cg=None)
-    m = run_settings(st, uniform_inlet(_default_speed(st)))
+    m = run_settings(st, uniform_inlet(default_speed(st)))
     qi, qo = m["mass_in_last_period"], m["mass_out_last_period"]
     stored, clipped = m["mass_storage_rate_last_period"], m["mass_clipped_rate_last_period"]
     assert stored > 0.03 * qi                                   # still filling: the test has something to close

@@ -14,7 +14,7 @@ pytest.importorskip("dolfinx_solver")
 
 from fem.dpc import load_table  # noqa: E402
 from fem.flow import FlowSettings, NipFlow  # noqa: E402
-from fem.stage import uniform_inlet  # noqa: E402
+from fem.feeds import uniform_inlet  # noqa: E402
 from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh  # noqa: E402
 
 R, Z_GAP = 0.03, 0.074

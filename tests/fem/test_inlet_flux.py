@@ -17,7 +17,7 @@ pytest.importorskip("dolfinx_solver")
 from coarse_grain.keys import InletInterpolator  # noqa: E402
 from fem.dpc import load_table  # noqa: E402
 from fem.flow import FlowSettings, NipFlow  # noqa: E402
-from fem.flow.solver import inlet_quadrature  # noqa: E402
+from fem.flow.inlet import inlet_quadrature  # noqa: E402
 from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh  # noqa: E402
 
 # quick-scene geometry (scenes/b050h_quick.yaml, at its former gap_fem 3.2 mm; inlet in the 6 cm chamber, h_in = 3 cm)
@@ -65,7 +65,7 @@ def _fem_rates(inlet):
     for mp in MESHES:
         mesh, ft = build_nip_mesh(GEO, mp)
         fl = NipFlow(mesh, ft, GEO, FlowSettings(dt=0.05), load_table(), inlet)
-        out.append((fl.inlet_rate(0.0), fl.inlet_flux_nodal))
+        out.append((fl.inlet.rate(0.0), fl.inlet.flux_nodal))
     return np.array(out)
 
 
@@ -121,9 +121,9 @@ def test_axial_inlet_prescribes_only_u_z():
     inlet_flat, _ = _callable(flat)
     ax, ax_flat = _solve_first(inlet, "axial"), _solve_first(inlet_flat, "axial")
     q_ref = _midpoint(interp)
-    assert np.isclose(ax.inlet_rate(0.0), q_ref, rtol=1e-3)
-    uz_in = ax.u.x.array.reshape(-1, 3)[ax.inlet_dofs, 2]
-    assert np.allclose(uz_in, ax.u_in_z.x.array[ax._inlet_zdofs], rtol=0, atol=1e-12)
+    assert np.isclose(ax.inlet.rate(0.0), q_ref, rtol=1e-3)
+    uz_in = ax.u.x.array.reshape(-1, 3)[ax.inlet.dofs, 2]
+    assert np.allclose(uz_in, ax.inlet.u_in_z.x.array[ax.inlet._zdofs], rtol=0, atol=1e-12)
     scale = np.max(np.abs(ax.u.x.array))
     assert np.max(np.abs(ax.u.x.array - ax_flat.u.x.array)) <= 1e-8 * scale
     full = _solve_first(inlet, "all")

@@ -1,4 +1,4 @@
-"""fem.stage.noise_band: the FEM rerun on each jackknife replicate of the harmonic inlet, and the band from them."""
+"""fem.noise_band: the FEM rerun on each jackknife replicate of the harmonic inlet, and the band from them."""
 import math
 import sys
 from pathlib import Path
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-import fem.stage as stage
+import fem.noise_band as nb
 from coarse_grain.inlet import inlet_fields_from_snapshots
 from pipeline.contracts.inlet_fields import read_inlet_fields, write_inlet_fields
 
@@ -33,13 +33,13 @@ def test_band_is_the_group_jackknife_of_the_replicate_runs(tmp_path, monkeypatch
     def fake_run(st, inlet, outdir, progress=None):
         # an "FEM" whose traces follow the inlet's v_z at one point: differs between replicates as the inlet does
         vz = np.array([inlet(np.array([[0.0, 0.0, 0.0]]), tt)[0, 2] for tt in t])
-        s = {k: vz * (1 + i) for i, k in enumerate(stage.BAND_SERIES)}
+        s = {k: vz * (1 + i) for i, k in enumerate(nb.BAND_SERIES)}
         s.update(times=t, density_gap=vz)
         return {"_series": s}
 
-    monkeypatch.setattr(stage, "run_settings", fake_run)
-    monkeypatch.setattr(stage, "replace", lambda st, **kw: st)
-    band = stage.noise_band(_St, path, {"times": t})
+    monkeypatch.setattr(nb, "run_settings", fake_run)
+    monkeypatch.setattr(nb, "replace", lambda st, **kw: st)
+    band = nb.noise_band(_St, path, {"times": t})
     assert band["replicates"] == 4 and len(band["times_s"]) == 24
     reps = np.asarray(band["density_A_replicates"])
     d = reps - reps.mean(axis=0)
@@ -52,5 +52,5 @@ def test_band_is_the_group_jackknife_of_the_replicate_runs(tmp_path, monkeypatch
 def test_no_replicates_is_refused(tmp_path):
     f = inlet_fields_from_snapshots(settings(noise_groups=0), snapshots(A), t_ref=0.0)[0]
     write_inlet_fields(tmp_path / "i.h5", f)
-    with pytest.raises(stage.FEMInputError, match="noise_groups"):
-        stage.noise_band(_St, tmp_path / "i.h5", {"times": np.arange(24.0)})
+    with pytest.raises(nb.FEMInputError, match="noise_groups"):
+        nb.noise_band(_St, tmp_path / "i.h5", {"times": np.arange(24.0)})

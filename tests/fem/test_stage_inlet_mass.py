@@ -9,7 +9,8 @@ from pipeline.contracts.inlet_fields import InletFields, write_inlet_fields
 
 
 def test_dem_inlet_rate_against_analytic(tmp_path):
-    from fem.stage import FEMSettings, _dem_inlet_rate
+    from fem.feeds import dem_inlet_rate
+    from fem.scene_settings import FEMSettings
     from meshes.nip_mesh import NipGeometry
     geo = NipGeometry(z_in=0.19)
     st = FEMSettings(geometry=geo)
@@ -26,7 +27,7 @@ def test_dem_inlet_rate_against_analytic(tmp_path):
                     volume_fraction=np.full(md.shape, phi), count=np.full(md.shape, 10.0))
     path = tmp_path / "inlet_fields.h5"
     write_inlet_fields(path, f)
-    r = _dem_inlet_rate(path, st, rho_s)
+    r = dem_inlet_rate(path, st, rho_s)
     area = float(geo.area(geo.z_in))
     assert r["dem_inlet_mass_rate"] == pytest.approx(phi * 0.01 * area, rel=1e-9)      # ∫ x dA = 0
     assert r["fem_inlet_mass_rate_nominal"] == pytest.approx(0.30 * 0.01 * area, rel=1e-9)

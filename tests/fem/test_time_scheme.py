@@ -59,7 +59,7 @@ pytest.importorskip("dolfinx_solver")
 def _quick_flow(scheme="bdf2"):
     from fem.dpc import load_table
     from fem.flow import FlowSettings, NipFlow
-    from fem.stage import uniform_inlet
+    from fem.feeds import uniform_inlet
     from meshes.nip_mesh import NipGeometry, NipMeshParams, build_nip_mesh
     geo = NipGeometry(z_in=0.19)
     mesh, ft = build_nip_mesh(geo, NipMeshParams(n_z=6, n_y=2, n_x=3))

@@ -18,7 +18,9 @@ pytest.importorskip("dolfinx_solver")
 
 from fem.dpc import dpc_parameters, load_table  # noqa: E402
 from fem.flow import FlowSettings, InletOverfeedError  # noqa: E402
-from fem.stage import FEMSettings, _default_speed, run_settings, uniform_inlet  # noqa: E402
+from fem.feeds import uniform_inlet  # noqa: E402
+from fem.nip_run import run_settings  # noqa: E402
+from fem.scene_settings import FEMSettings, default_speed  # noqa: E402
 from meshes.nip_mesh import NipGeometry, NipMeshParams  # noqa: E402
 
 GEO = NipGeometry(z_in=0.19)
@@ -32,7 +34,7 @@ def _settings(n_steps=6, target=0.6, **flow):
                        t_end=n_steps * DT, ribbon_density_target=target)
 
 
-U0 = _default_speed(_settings())
+U0 = default_speed(_settings())
 
 
 def _mass_residual(s, dt=DT, clip=False):
@@ -58,7 +60,7 @@ def test_density_approaching_one_stays_below_the_ceiling_and_clipping_is_reporte
     p = dpc_parameters(np.array([0.9, 0.99, 0.9999]), load_table())
     assert np.all(np.isfinite(p.Pb)) and np.all(np.diff(p.Pb) > 0) and np.all(p.B > 0)
     dense = run_settings(_settings(inlet_density=0.95, density_ceiling=0.9999, target=0.99), uniform_inlet(
-        _default_speed(_settings(inlet_density=0.95, density_ceiling=0.9999, target=0.99))))
+        default_speed(_settings(inlet_density=0.95, density_ceiling=0.9999, target=0.99))))
     loose = run_settings(_settings(), uniform_inlet(U0))
     s = dense["_series"]
     assert _finite(dense) and dense["step_cuts"] == 0
@@ -74,7 +76,7 @@ def test_density_approaching_one_stays_below_the_ceiling_and_clipping_is_reporte
     # the same feed with the ceiling's mass moved to the neighbours instead of removed (fem/flow/ceiling.py, the
     # default): less is clipped, what moved is reported, the bound holds
     st_clip = _settings(inlet_density=0.95, density_ceiling=0.9999, target=0.99, ceiling_mode="clip")
-    clipped = run_settings(st_clip, uniform_inlet(_default_speed(st_clip)))["_series"]
+    clipped = run_settings(st_clip, uniform_inlet(default_speed(st_clip)))["_series"]
     assert np.sum(s["clipped_mass"]) < np.sum(clipped["clipped_mass"]) and np.sum(clipped["moved_mass"]) == 0
     assert np.sum(s["moved_mass"]) > 0 and s["rho_max"].max() <= 0.9999
 

@@ -97,7 +97,7 @@ def test_a_scene_with_only_the_required_keys_passes_every_stage(tmp_path, capsys
 def test_stages_run_their_preflight_before_any_work(tmp_path):
     from dem.stage import StageError
     from dem.stage import run as dem_run
-    from fem.stage import FEMInputError
+    from fem.scene_settings import FEMInputError
     from fem.stage import run as fem_run
     with pytest.raises(StageError, match=r"^dem\.dt: got"):
         dem_run(_scene(**{"dem.dt": 1e-5}), tmp_path / "dem")
@@ -116,7 +116,7 @@ def test_a_stage_command_refuses_a_scene_a_later_stage_refuses(cmd, tmp_path, ca
 
 
 def test_fem_messages_name_scene_keys():
-    from fem.stage import _scene_message
+    from fem.scene_settings import _scene_message
     assert _scene_message("FlowSettings.density_ceiling = 0.6 must exceed inlet_density = 0.8") == \
         "fem.density_ceiling: got 0.6; must exceed fem.inlet_density = 0.8"
     assert _scene_message("NipGeometry.gap = 0.07 must be smaller than w_chamber = 0.06") == \
