@@ -79,6 +79,10 @@ def test_verify_missing_module_fails(monkeypatch, capsys, tmp_path):
     monkeypatch.setitem(cli.VERIFY, "cg", ("no_such_verify_module",))
     assert cli.main(["verify", "cg"]) == 1
     assert "no_such_verify_module" in capsys.readouterr().out
+    for stage in ("dem", "fem"):   # `verify all`: the other stages pass, the missing module alone fails the run
+        monkeypatch.setitem(cli.VERIFY, stage, ("fake_verify_ok",))
+    assert cli.main(["verify", "all"]) == 1
+    assert "no_such_verify_module" in capsys.readouterr().out
 
 
 def test_console_script_installed():
