@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from fem.flow.march import PERIODIC_MIN_PERIODS, PERIODIC_RUN
-from fem.flow.settings import _RANGES, SCENE_DEVICE, SCENE_FEM, FlowSettings
+from fem.flow.settings import RANGES, SCENE_DEVICE, SCENE_FEM, FlowSettings
 from meshes.nip_mesh import NipGeometry, NipMeshParams
 
 __all__ = ["FEMSettings", "FEMInputError", "settings_from_scene", "inlet_plane", "feed_plane", "default_speed", "SCENE_KEYS", "RATE0_REL_MIN"]
@@ -69,15 +69,15 @@ def _scene_problems(scene) -> list[str]:
 
     dev, fs, eff = scene.device, scene.fem, scene.effects.fem
     out = []
-    lo, hi = _RANGES["omega_roll"][:2]
+    lo, hi = RANGES["omega_roll"][:2]
     if not lo <= dev.rolls.omega <= hi:
         out.append(f"device.rolls.omega_rpm: got {dev.rolls.omega_rpm!r}; the FEM needs turning rolls, allowed "
                    f"{lo * 60 / (2 * math.pi):.3g} ... {hi * 60 / (2 * math.pi):.4g} rpm")
     for key, on in (("roll_friction", eff.roll_friction), ("seal_friction", eff.seal_friction)):
-        lo, hi = _RANGES["roll_friction"][:2]
+        lo, hi = RANGES["roll_friction"][:2]
         if on == "coulomb" and not lo <= getattr(fs, key) <= hi:
             out.append(f"fem.{key}: got {getattr(fs, key)!r}; the FEM allows {lo} ... {hi} (Coulomb μ)")
-    lo, hi = _RANGES["inlet_density"][:2]
+    lo, hi = RANGES["inlet_density"][:2]
     floor = FlowSettings.density_floor
     if not max(lo, floor) < fs.inlet_density <= hi:
         out.append(f"fem.inlet_density: got {fs.inlet_density!r}; the FEM allows above {max(lo, floor)} (its lower "
@@ -87,7 +87,7 @@ def _scene_problems(scene) -> list[str]:
                    f"{fs.inlet_density!r} (the powder enters at the inlet density and is only compacted)")
     period = dev.screw.period
     dt = period / fs.steps_per_period
-    lo, hi = _RANGES["dt"][:2]
+    lo, hi = RANGES["dt"][:2]
     if not lo <= dt <= hi:
         out.append(f"fem.steps_per_period: got {fs.steps_per_period!r}; the FEM time step T_S/steps_per_period = "
                    f"{dt:.3g} s (T_S = {period:.4g} s from device.screw.omega_rpm) must lie in {lo} ... {hi} s")

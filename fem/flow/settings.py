@@ -11,7 +11,7 @@ import numpy as np
 
 from pipeline.scene import B050HDevice, FemSettings
 
-__all__ = ["FlowSettings", "FlowSettingsError", "SCENE_FEM", "SCENE_DEVICE"]
+__all__ = ["FlowSettings", "FlowSettingsError", "RANGES", "SCENE_FEM", "SCENE_DEVICE"]
 
 #: the scene schema's defaults, the one source of every default below
 SCENE_FEM = FemSettings()
@@ -22,7 +22,8 @@ class FlowSettingsError(ValueError):
     """A flow parameter is outside its allowed range."""
 
 
-_RANGES = {
+#: name -> (lowest, highest, what) of each numeric field
+RANGES = {
     "omega_roll": (1e-3, 100.0, "rad/s, roll angular speed ω_R (> 0; upper roll turns so its surface moves with +z at the gap)"),
     "roll_friction": (0.0, 1.5, "Coulomb friction powder-roll"),
     "seal_friction": (0.0, 1.5, "Coulomb friction powder-cheek plate"),
@@ -57,6 +58,7 @@ _CHOICES = {
 
 @dataclass(frozen=True)
 class FlowSettings:
+    """The flow's parameters; each numeric one within :data:`RANGES`, each choice one of ``_CHOICES``."""
     omega_roll: float = SCENE_DEVICE.rolls.omega
     roll_friction: float = SCENE_FEM.roll_friction
     seal_friction: float = SCENE_FEM.seal_friction
@@ -85,7 +87,7 @@ class FlowSettings:
     time_scheme: str = SCENE_FEM.time_scheme
 
     def __post_init__(self):
-        for name, (lo, hi, what) in _RANGES.items():
+        for name, (lo, hi, what) in RANGES.items():
             v = getattr(self, name)
             if not (isinstance(v, (int, float, np.floating, np.integer)) and np.isfinite(v) and lo <= v <= hi):
                 raise FlowSettingsError(f"FlowSettings.{name} = {v!r}: allowed {lo} ... {hi} ({what})")
