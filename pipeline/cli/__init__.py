@@ -21,10 +21,9 @@ refusals of the whole chain, ``check``), ``commands`` (the stage, figure, report
 """
 import h5py  # noqa: F401  -- before any dolfinx import: the dolfinx wheel's HDF5 otherwise breaks h5py
 
-from ..stages import STAGES, results_dir
+from ..stages import STAGES
 from .main import main
-from .parser import build_parser
 from .preflight import preflight_problems
 from .verify import VERIFY
 
-__all__ = ["main", "build_parser", "STAGES", "VERIFY", "preflight_problems", "results_dir"]
+__all__ = ["main", "STAGES", "VERIFY", "preflight_problems"]
