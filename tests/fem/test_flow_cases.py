@@ -43,8 +43,9 @@ def test_overfeed_is_reported_before_solving():
     mesh, ft = build_nip_mesh(geo, NipMeshParams(n_z=6, n_y=2, n_x=3))
     # ribbon density 1.2 needed at the roll speed: impossible
     a_in = float(geo.area(geo.z_in))
-    U = 1.2 * geo.gap * geo.w_roll * 0.63 * geo.radius / (0.3 * a_in)
-    fl = NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24), load_table(), uniform_inlet(U))
+    s = FlowSettings()
+    U = 1.2 * geo.gap * geo.w_roll * s.omega_roll * geo.radius / (s.inlet_density * a_in)
+    fl = NipFlow(mesh, ft, geo, s, load_table(), uniform_inlet(U))
     with pytest.raises(InletOverfeedError, match=r"ribbon density of 1\.[0-9]+ .*ceiling 0.99"):
         check_feed(fl, [0.0])
     assert not fl.started

@@ -64,9 +64,9 @@ def _quick_flow(scheme="bdf2"):
     geo = NipGeometry(z_in=0.19)
     mesh, ft = build_nip_mesh(geo, NipMeshParams(n_z=6, n_y=2, n_x=3))
     a_in = float(geo.area(geo.z_in))
-    U = 0.6 * geo.gap * geo.w_roll * 0.63 * geo.radius / (0.3 * a_in)
-    return NipFlow(mesh, ft, geo, FlowSettings(dt=1.25 / 24, time_scheme=scheme), load_table(),
-                   uniform_inlet(U))
+    s = FlowSettings(time_scheme=scheme)
+    U = 0.6 * geo.gap * geo.w_roll * s.omega_roll * geo.radius / (s.inlet_density * a_in)
+    return NipFlow(mesh, ft, geo, s, load_table(), uniform_inlet(U))
 
 
 def test_variable_steps_balance_mass():

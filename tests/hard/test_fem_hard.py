@@ -153,5 +153,5 @@ def test_inlet_flow_far_beyond_the_gap_is_refused_before_solving():
         r"inlet feed ([0-9.e+-]+) m\^3/s at relative density ([0-9.]+) needs a ribbon density of ([0-9.]+) at the "
         r"roll speed ([0-9.e+-]+) m/s", msg).groups())
     assert need == pytest.approx(rho_in * q / (GEO.gap * GEO.w_roll * v_roll), rel=1e-3)   # mass balance, eq. in msg
-    assert need > 5 and v_roll == pytest.approx(0.63 * GEO.radius, rel=1e-3)
+    assert need > 5 and v_roll == pytest.approx(_settings().flow.omega_roll * GEO.radius, rel=1e-3)
     assert "ceiling 0.99" in msg and "gap 0.002 m" in msg and "lower the inlet velocity or raise the roll speed" in msg
