@@ -44,8 +44,7 @@ CATALOGUE = Catalogue(__name__, [
 ])
 
 
-def _case(name, quantity, unit, expected, measured, tolerance, parameters, rel_error=None):
-    return CATALOGUE.record(name, quantity, unit, expected, measured, tolerance, parameters, rel_error)
+_case = CATALOGUE.record   # one verification case (pipeline.verification.Catalogue.record)
 
 
 def _base(quick: bool, **flow_kw):
