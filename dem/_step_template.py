@@ -13,13 +13,17 @@ S = MAX_WALL_CONTACTS
 STATUS_OK = 0
 STATUS_OVERLAP = 1
 STATUS_NONFINITE = 2
+NO_BOUND = 1e300        # m: no gap bound, every wall candidate evaluated
+GAP_MARGIN = 1e-12      # m: round-off allowance of the gap bound (a distance evaluation is exact to ~1e-16 m)
 
 
 
 @njit(parallel=True, cache=True)
 def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_ids, H):
-    """Wall candidate list: (particle i, wall w) when w's distance bound < r_i + skin, with the S contact slots
-    (sub-keys, history) of the same (id, wall) carried over from the old list. Parallel over particles.
+    """Wall candidate list: (particle i, wall w) when w's distance bound d < r_i + skin, with the S contact slots
+    (sub-keys, history) of the same (id, wall) carried over from the old list, and the gap bound d − r_i of each
+    candidate at the build (wall_particle skips a candidate while that gap cannot have closed). Parallel over
+    particles.
 
     Coarse pre-test (the distance to a surface is 1-Lipschitz and w_distance is a lower bound of it): a wall whose
     bound at the centre of a coarse cell of half-diagonal h is >= h + r_max + skin is farther than r_i + skin from
@@ -29,8 +33,9 @@ def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_id
     n = x.shape[0]
     start = np.zeros(n + 1, np.int64)
     if n == 0 or nw == 0:
-        return start, np.zeros(0, np.int64), np.full(0, -1, np.int64), np.zeros((0, H))
+        return start, np.zeros(0, np.int64), np.full(0, -1, np.int64), np.zeros((0, H)), np.zeros(0)
     near = np.zeros((n, nw), np.bool_)
+    dist = np.empty((n, nw))
     reach = r.max() + skin
     cs = 2.0 * (2.0 * reach - skin)
     lo = np.empty(3)
@@ -66,14 +71,18 @@ def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_id
     for i in prange(n):
         c = 0
         for ww in range(nw):
-            if not far[cell[i], ww] and w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2]) < r[i] + skin:
-                near[i, ww] = True
-                c += 1
+            if not far[cell[i], ww]:
+                d = w_distance(walls, ww, t, x[i, 0], x[i, 1], x[i, 2])
+                if d < r[i] + skin:
+                    near[i, ww] = True
+                    dist[i, ww] = d - r[i]
+                    c += 1
         start[i + 1] = c
     for i in range(n):
         start[i + 1] += start[i]
     K = start[n]
     cw = np.empty(K, np.int64)
+    gap = np.empty(K)
     key = np.full(K * S, -1, np.int64)
     hist = np.zeros((K * S, H))
     carry = o_w.shape[0] > 0
@@ -89,6 +98,7 @@ def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_id
         for ww in range(nw):
             if near[i, ww]:
                 cw[c] = ww
+                gap[c] = dist[i, ww]
                 c += 1
         if not carry:
             continue
@@ -103,19 +113,26 @@ def build_walls(x, r, ids, walls, nw, t, skin, o_start, o_w, o_key, o_hist, o_id
                         for h in range(H):
                             hist[c * S + s, h] = o_hist[oc * S + s, h]
                     break
-    return start, cw, key, hist
+    return start, cw, key, hist, gap
 
 
-@njit(cache=True)
-def wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, walls, Pn, Pt, Pr, dt,
-                  s_ov, s_n, s_vw, s_key, s_slot):
+@njit(cache=True, inline="always")
+def wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, wgap, walls, Pn, Pt, Pr, dt,
+                  s_ov, s_n, s_vw, s_key, s_slot, xref, reach):
+    """Contacts of particle i with its candidate walls, history slots matched by sub-key. A candidate whose gap at
+    the build exceeds the particle's displacement since then plus ``reach`` (the walls' approach bound times the
+    time since the build) is not in contact: its surface is not evaluated."""
     H = whist.shape[1]
     worst = 0.0
+    e0 = x[i, 0] - xref[i, 0]
+    e1 = x[i, 1] - xref[i, 1]
+    e2 = x[i, 2] - xref[i, 2]
+    closable = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2) + reach + GAP_MARGIN
     for c in range(wc_start[i], wc_start[i + 1]):
         ww = wc_w[c]
         base = c * S
         nc = 0
-        if w_active(walls, ww, t):
+        if wgap[c] <= closable and w_active(walls, ww, t):
             nc = w_contacts(walls, ww, t, x[i, 0], x[i, 1], x[i, 2], r[i], s_ov, s_n, s_vw, s_key)
             nc = min(nc, S)
         # match contacts to history slots by sub-key
@@ -232,8 +249,8 @@ def pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt
 
 
 @njit(parallel=True, cache=True)
-def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
-               Pn, Pt, Pr, dt, wov, wovidx, inertia, kick_dt):
+def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, wgap, walls,
+               Pn, Pt, Pr, dt, wov, wovidx, inertia, kick_dt, xref, reach):
     """F = m g + Σ chunk buffers (each row cleared once read) + wall contacts; then, if kick_dt > 0, the closing
     half kick of velocity Verlet."""
     n = x.shape[0]
@@ -273,8 +290,8 @@ def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, w
             tq[i, 1] = b1
             tq[i, 2] = b2
             if wc_start[i + 1] > wc_start[i]:
-                rat = wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, walls,
-                                    Pn, Pt, Pr, dt, s_ov, s_n, s_vw, s_key, s_slot)
+                rat = wall_particle(i, t, x, v, w, r, m, mat, f, tq, wc_start, wc_w, wkey, whist, wgap, walls,
+                                    Pn, Pt, Pr, dt, s_ov, s_n, s_vw, s_key, s_slot, xref, reach)
                 if rat > best:
                     best = rat
                     bi = i
@@ -292,17 +309,18 @@ def sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, w
 
 
 @njit(cache=True)
-def forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx, kick_dt=0.0):
+def forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx, kick_dt=0.0, reach=NO_BOUND):
     """Forces and torques at time t into f, tq (then the half kick if kick_dt > 0); returns
-    (largest overlap / radius, its particle)."""
+    (largest overlap / radius, its particle). ``reach``: bound (m) of the walls' approach since the last build
+    (the default evaluates every wall candidate)."""
     x, v, w, f, tq, r, m, inertia, mat, ids, xref = S_
     start, nbj, hist, chunks = NB
-    wc_start, wc_w, wkey, whist = WC
+    wc_start, wc_w, wkey, whist, wgap = WC
     Pn, Pt, Pr = P
     pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt, Pr, dt, L,
                 ovbuf[0], ovidx[0])
-    sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
-               Pn, Pt, Pr, dt, ovbuf[1], ovidx[1], inertia, kick_dt)
+    sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, wgap, walls,
+               Pn, Pt, Pr, dt, ovbuf[1], ovidx[1], inertia, kick_dt, xref, reach)
     best = 0.0
     bi = -1
     for a in range(2):
@@ -318,28 +336,30 @@ def rebuild(t, S_, NB, WC, walls, nw, skin, L, z0, nch, old_ids):
     """Wrap the periodic axis, rebuild pair and wall lists (history transferred), reset the reference."""
     x, v, w, f, tq, r, m, inertia, mat, ids, xref = S_
     start, nbj, hist, chunks = NB
-    wc_start, wc_w, wkey, whist = WC
+    wc_start, wc_w, wkey, whist, wgap = WC
     n = x.shape[0]
     if PERIODIC:
         for i in range(n):
             x[i, 2] -= L * np.floor((x[i, 2] - z0) / L)
     nstart, nj, nh = build_pairs(x, r, ids, skin, PERIODIC, L, z0, start, nbj, hist, old_ids)
-    ws, ww, wk, wh = build_walls(x, r, ids, walls, nw, t, skin, wc_start, wc_w, wkey, whist, old_ids,
-                                 whist.shape[1])
+    ws, ww, wk, wh, wg = build_walls(x, r, ids, walls, nw, t, skin, wc_start, wc_w, wkey, whist, old_ids,
+                                     whist.shape[1])
     for i in range(n):
         xref[i, 0] = x[i, 0]
         xref[i, 1] = x[i, 1]
         xref[i, 2] = x[i, 2]
-    return (nstart, nj, nh, split_chunks(nstart, nch)), (ws, ww, wk, wh)
+    return (nstart, nj, nh, split_chunks(nstart, nch)), (ws, ww, wk, wh, wg)
 
 
 @njit(parallel=True, cache=True)
 def kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax):
+    """Opening half kick and drift; dmax[c] = the two largest squared displacements since the build in chunk c."""
     n = x.shape[0]
     nch = dmax.shape[0]
     h = 0.5 * dt
     for c in prange(nch):
         best = 0.0
+        second = 0.0
         for i in range((n * c) // nch, (n * (c + 1)) // nch):
             im = h / m[i]
             ii = h / inertia[i]
@@ -357,8 +377,28 @@ def kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax):
             d2 = x[i, 2] - xref[i, 2]
             dd = d0 * d0 + d1 * d1 + d2 * d2
             if dd > best:
+                second = best
                 best = dd
-        dmax[c] = best
+            elif dd > second:
+                second = dd
+        dmax[c, 0] = best
+        dmax[c, 1] = second
+
+
+@njit(cache=True)
+def largest_two(dmax):
+    """The two largest displacements (m) over all chunks, from their squared per-chunk top two."""
+    a = 0.0
+    b = 0.0
+    for c in range(dmax.shape[0]):
+        for k in range(2):
+            d = dmax[c, k]
+            if d > a:
+                b = a
+                a = d
+            elif d > b:
+                b = d
+    return np.sqrt(a), np.sqrt(b)
 
 
 @njit(cache=True)
@@ -383,12 +423,13 @@ def advance(nsteps, step0, dt, S_, NB, WC, P, walls, nw, gx, gy, gz, skin, L, z0
     for s in range(nsteps):
         t = (step0 + s + 1) * dt
         kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax)
-        dm = np.sqrt(dmax.max())
-        if dm > 0.5 * skin or dm + wall_speed * (t - t_build) > skin:
+        d1, d2 = largest_two(dmax)
+        if d1 + d2 > skin or d1 + wall_speed * (t - t_build) > skin:
             NB, WC = rebuild(t, S_, NB, WC, walls, nw, skin, L, z0, nch, ids)
             t_build = t
             stats[0] += 1
-        worst, wi = forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx, dt)
+        worst, wi = forces(t, S_, NB, WC, P, walls, gx, gy, gz, dt, L, fbuf, tbuf, ovbuf, ovidx, dt,
+                           wall_speed * (t - t_build))
         stats[1] += 1
         if worst > max_overlap:
             return STATUS_OVERLAP, s + 1, wi, worst, NB, WC, t_build

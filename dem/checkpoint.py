@@ -20,7 +20,8 @@ from .materials import DemInputError
 
 __all__ = ["write_checkpoint", "read_checkpoint", "read_extra", "FORMAT"]
 
-FORMAT = "rollcomp.dem.checkpoint/1"
+FORMAT = "rollcomp.dem.checkpoint/2"
+_WC = ("wc_start", "wc_w", "wc_key", "wc_hist", "wc_gap")   # the wall candidate list (engine's WC)
 _ARRAYS = ("position", "velocity", "omega", "force", "torque", "radius", "mass", "inertia", "material", "ids",
            "xref")
 _SCALARS = ("t", "step", "inserted", "removed", "inserted_mass", "removed_mass", "n_rebuilds", "t_build",
@@ -34,7 +35,7 @@ def write_checkpoint(sim, path, extra: dict | None = None) -> None:
     data = {k: getattr(sim, k) for k in _ARRAYS}
     for k, a in zip(("nb_start", "nb_j", "nb_hist", "nb_chunks"), sim.NB):
         data[k] = a
-    for k, a in zip(("wc_start", "wc_w", "wc_key", "wc_hist"), sim.WC):
+    for k, a in zip(_WC, sim.WC):
         data[k] = a
     meta = {k: getattr(sim, k) for k in _SCALARS}
     meta.update(format=FORMAT, ins_done=sim._ins_done, ins_owed=sim._ins_owed, ins_last=sim._ins_last, rng=sim.rng.bit_generator.state, stats=sim.stats.tolist(),
@@ -71,7 +72,7 @@ def read_checkpoint(cls, setup, path):
     for k in _ARRAYS:
         setattr(sim, k, np.ascontiguousarray(z[k]))
     sim.NB = tuple(np.ascontiguousarray(z[k]) for k in ("nb_start", "nb_j", "nb_hist", "nb_chunks"))
-    sim.WC = tuple(np.ascontiguousarray(z[k]) for k in ("wc_start", "wc_w", "wc_key", "wc_hist"))
+    sim.WC = tuple(np.ascontiguousarray(z[k]) for k in _WC)
     for k in _SCALARS:
         setattr(sim, k, meta[k])
     sim.step = int(sim.step)

@@ -273,7 +273,7 @@ class Simulation:
         self.NB = (np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros((0, H)),
                    np.zeros(self.nch + 1, np.int64))
         self.WC = (np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
-                   np.zeros((0, H)))
+                   np.zeros((0, H)), np.zeros(0))
 
     def _S(self):
         return (self.position, self.velocity, self.omega, self.force, self.torque, self.radius, self.mass,
@@ -285,7 +285,7 @@ class Simulation:
         self.tbuf = np.zeros((self.nch, n, 3))
         self.ovbuf = np.zeros((2, self.nch))
         self.ovidx = np.zeros((2, self.nch), np.int64)
-        self.dmax = np.zeros(self.nch)
+        self.dmax = np.zeros((self.nch, 2))
 
     def _rebuild(self, old_ids):
         t0 = time.perf_counter()

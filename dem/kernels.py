@@ -9,8 +9,10 @@ Velocity Verlet (translation and rotation of spheres, as LIGGGHTS ``fix nve/sphe
     [rebuild lists if needed]  F, T = contact forces + m g   at t + dt
     v += (dt/2) F/m,  ω += (dt/2) T/I
 
-Rebuild criterion (skin s): max |x − x_build| > s/2, or max |x − x_build| + V_wall (t − t_build) > s, with V_wall an
-upper bound of the walls' surface speed.
+Rebuild criterion (skin s): d₁ + d₂ > s, or d₁ + V_wall (t − t_build) > s, with d₁ ≥ d₂ the two largest
+displacements |x − x_build| (no two particles can have closed more than d₁ + d₂) and V_wall an upper bound of the
+walls' approach speed. Between builds a wall candidate whose gap at the build exceeds |x − x_build| + V_wall
+(t − t_build) cannot touch, and its surface is not evaluated.
 
 Parallel force loop: half list split into per-thread chunks of equal entry counts; each chunk accumulates into its
 own force/torque buffer, summed in a second pass (race-free, and deterministic for a given thread count).

@@ -257,7 +257,7 @@ def run_uniaxial(spec: UniaxialSpec | None = None, progress: bool = False) -> Un
         W.set_velocity(walls, w_piston, (0.0, vy, 0.0), s_.t)
 
     def pressure(s_):
-        wc_start, wc_w, wkey, whist = s_.WC
+        wc_start, wc_w, wkey, whist, _ = s_.WC
         return _piston_force(s_.position, s_.velocity, s_.radius, s_.mass, s_.material, wc_start, wc_w, wkey,
                              whist, w_piston, 1, height(s_.t), state["v"], Pn, S) / S_area
 

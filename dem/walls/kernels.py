@@ -78,19 +78,19 @@ def _closest_single(W, w, kind, x, y, z):
         return solid_cylinder_closest(P[w, 0], P[w, 1], x, y, z)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wall_is_active(W, w, t):
     """True when t_on <= t < t_off for wall w."""
     return W.active[w, 0] <= t < W.active[w, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wall_material(W, w):
     """Material index of wall w."""
     return W.material[w]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wall_contacts(W, w, t, px, py, pz, r, out_overlap, out_normal, out_vwall, out_key):
     """Contacts of the sphere (p, r) with wall w at time t; see the module docstring. Returns their number."""
     if not (W.active[w, 0] <= t < W.active[w, 1]):
