@@ -7,8 +7,8 @@ a clock. It prints, for the run after loading, wall time per phase in µs per pa
 * kick + drift (``kick_drift``), pair forces (``pair_forces``), force sum and wall contacts (``sum_forces``; the
   wall-contact part is measured every ``--wall-sample`` steps by a second call with an empty wall list),
 * rebuilds inside the loop (pair list ``build_pairs``, wall candidates ``build_walls``), with their count, the
-  mean steps between them and the criterion that fired (particle displacement > skin/2, or displacement plus the
-  walls' approach bound > skin), and the speed of the fastest particle at each rebuild,
+  mean steps between them and the criterion that fired (the two largest displacements d1 + d2 > skin, or d1 plus
+  the walls' approach bound > skin), and the speed of the fastest particle at each rebuild,
 * the stage's Python work between engine calls: list rebuilds after insertion/removal (``sync_lists``), the
   overlap callback, top-up, removal, plane monitors, snapshots, the rest of the output loop.
 
@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
-import math
 import os
 import sys
 import tempfile
@@ -38,7 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from dem.kernels import STATUS_NONFINITE, STATUS_OK, STATUS_OVERLAP  # noqa: E402
 from dem.scenes import phases  # noqa: E402
-from pipeline.scene import load_scene, parse_scene  # noqa: E402
+from pipeline.scene import parse_scene  # noqa: E402
 
 import yaml  # noqa: E402
 
@@ -86,18 +85,17 @@ def profiled_advance(K, prof: Profile, wall_sample: int):
             t = step * dt
             t0 = clock()
             K.kick_drift(x, v, w, f, tq, m, inertia, xref, dt, dmax)
-            t1 = clock()
-            dm = math.sqrt(dmax.max())
-            by_disp = dm > 0.5 * skin
-            if by_disp or dm + wall_speed * (t - t_build) > skin:
+            t1 = tk = clock()
+            d1, d2 = K.largest_two(dmax)
+            by_disp = d1 + d2 > skin
+            if by_disp or d1 + wall_speed * (t - t_build) > skin:
                 start, nbj, hist, _ = NB
-                wc_start, wc_w, wkey, whist = WC
+                wc_start, wc_w, wkey, whist, wgap = WC
                 nstart, nj, nh = K.build_pairs(x, r, ids, skin, K.PERIODIC, L, z0, start, nbj, hist, ids)
                 t2 = clock()
-                ws, ww, wk, wh = K.build_walls(x, r, ids, walls, nw, t, skin, wc_start, wc_w, wkey, whist, ids,
-                                               whist.shape[1])
+                WC = K.build_walls(x, r, ids, walls, nw, t, skin, wc_start, wc_w, wkey, whist, ids, whist.shape[1])
                 xref[:] = x
-                NB, WC = (nstart, nj, nh, K.split_chunks(nstart, nch)), (ws, ww, wk, wh)
+                NB = (nstart, nj, nh, K.split_chunks(nstart, nch))
                 t3 = clock()
                 if prof.active:
                     S = wkey.shape[0] // max(len(wc_w), 1) if len(wc_w) else 1
@@ -118,7 +116,8 @@ def profiled_advance(K, prof: Profile, wall_sample: int):
                 stats[0] += 1
                 t1 = clock()
             start, nbj, hist, chunks = NB
-            wc_start, wc_w, wkey, whist = WC
+            wc_start, wc_w, wkey, whist, wgap = WC
+            reach = wall_speed * (t - t_build)
             K.pair_forces(x, v, w, r, m, mat, fbuf, tbuf, start, nbj, hist, chunks, Pn, Pt, Pr, dt, L,
                           ovbuf[0], ovidx[0])
             t4 = clock()
@@ -128,16 +127,16 @@ def profiled_advance(K, prof: Profile, wall_sample: int):
                 fb2, tb2 = fbuf.copy(), tbuf.copy()
                 empty = np.zeros(len(x) + 1, np.int64)
                 t5 = clock()
-                K.sum_forces(t, x, v, w, r, m, mat, f2, tq2, fb2, tb2, gx, gy, gz, empty, wc_w, wkey, whist,
-                             walls, Pn, Pt, Pr, dt, ovbuf[1].copy(), ovidx[1].copy(), inertia, 0.0)
+                K.sum_forces(t, x, v, w, r, m, mat, f2, tq2, fb2, tb2, gx, gy, gz, empty, wc_w, wkey, whist, wgap,
+                             walls, Pn, Pt, Pr, dt, ovbuf[1].copy(), ovidx[1].copy(), inertia, 0.0, xref, reach)
                 prof.t["_sum sample"] += clock() - t5
                 prof.n["_sum samples"] += 1
                 t4 = clock()
-            K.sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, walls,
-                         Pn, Pt, Pr, dt, ovbuf[1], ovidx[1], inertia, dt)
+            K.sum_forces(t, x, v, w, r, m, mat, f, tq, fbuf, tbuf, gx, gy, gz, wc_start, wc_w, wkey, whist, wgap,
+                         walls, Pn, Pt, Pr, dt, ovbuf[1], ovidx[1], inertia, dt, xref, reach)
             t6 = clock()
             if prof.active:
-                prof.t["kick + drift"] += t1 - t0 if t1 - t0 < 1.0 else 0.0
+                prof.t["kick + drift"] += tk - t0
                 prof.t["pair forces"] += t4 - t1 if not (wall_sample and prof.steps % wall_sample == 0) else 0.0
                 prof.t["force sum + wall contacts"] += t6 - t4
                 if wall_sample and prof.steps % wall_sample == 0:
@@ -172,14 +171,21 @@ def _wrap(obj, name, prof: Profile, key):
     setattr(obj, name, wrapped)
 
 
-def run(scene_path, transient, periods, threads, wall_sample):
+def _scene(scene_path, transient, periods, threads, skin):
+    """The scene with a transient of exactly ``transient`` s and ``periods`` gathering periods."""
     data = yaml.safe_load(Path(scene_path).read_text())
     d = data.setdefault("dem", {})
     d["threads"] = threads
     d["gathering_periods"] = periods
     d.setdefault("steady", {})["max_transient_time"] = transient
     d["steady"]["threshold"] = 1e-9   # never steady: the transient lasts exactly ``transient`` s
-    scene = parse_scene(data, source=str(scene_path), text=yaml.safe_dump(data))
+    if skin is not None:
+        d["skin"] = skin
+    return parse_scene(data, source=str(scene_path), text=yaml.safe_dump(data))
+
+
+def run(scene_path, transient, periods, threads, wall_sample, skin=None):
+    scene = _scene(scene_path, transient, periods, threads, skin)
     prof = Profile()
     Sim = phases.Simulation
 
@@ -234,15 +240,9 @@ def run(scene_path, transient, periods, threads, wall_sample):
     return prof, metrics, stage_t
 
 
-def run_plain(scene_path, transient, periods, threads) -> dict:
+def run_plain(scene_path, transient, periods, threads, skin=None) -> dict:
     """The stage as it runs in ``make demo`` (no instrumentation): process CPU and wall time per particle-step."""
-    data = yaml.safe_load(Path(scene_path).read_text())
-    d = data.setdefault("dem", {})
-    d["threads"] = threads
-    d["gathering_periods"] = periods
-    d.setdefault("steady", {})["max_transient_time"] = transient
-    d["steady"]["threshold"] = 1e-9
-    scene = parse_scene(data, source=str(scene_path), text=yaml.safe_dump(data))
+    scene = _scene(scene_path, transient, periods, threads, skin)
     with tempfile.TemporaryDirectory() as tmp:
         job = phases.B050HRun(scene, tmp, progress=False, log=lambda m: None)
         c0, w0 = time.process_time(), time.perf_counter()
@@ -285,7 +285,7 @@ def report(prof: Profile, metrics: dict, stage_t: dict, threads: int) -> dict:
     n_reb = prof.n["rebuild by displacement"] + prof.n["rebuild by wall approach"]
     gaps = np.asarray(prof.rebuild_gaps, float)
     vm = np.asarray(prof.rebuild_vmax, float)
-    print(f"\nrebuilds in the loop: {n_reb} ({prof.n['rebuild by displacement']} by displacement > skin/2, "
+    print(f"\nrebuilds in the loop: {n_reb} ({prof.n['rebuild by displacement']} by d1 + d2 > skin, "
           f"{prof.n['rebuild by wall approach']} by the walls' approach bound); after insertion/removal: "
           f"{prof.n['rebuild after insertion/removal']}")
     if len(gaps):
@@ -311,6 +311,7 @@ def main(argv=None):
     ap.add_argument("--transient", type=float, default=1.0, help="s of transient after loading (default 1)")
     ap.add_argument("--periods", type=int, default=1, help="gathering screw periods (default 1)")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--skin", type=float, default=None, help="dem.skin (r_P) instead of the scene's")
     ap.add_argument("--wall-sample", type=int, default=20, help="steps between wall-contact cost samples")
     ap.add_argument("--json", default=None, help="write the breakdown as JSON here")
     ap.add_argument("--plain", action="store_true", help="no breakdown: time the stage as make demo runs it "
@@ -319,11 +320,11 @@ def main(argv=None):
     global clock
     clock = time.thread_time if a.threads == 1 else time.perf_counter
     if a.plain:
-        out = run_plain(a.scene, a.transient, a.periods, a.threads)
+        out = run_plain(a.scene, a.transient, a.periods, a.threads, a.skin)
         if a.json:
             Path(a.json).write_text(json.dumps(out, indent=1))
         return
-    prof, metrics, stage_t = run(a.scene, a.transient, a.periods, a.threads, a.wall_sample)
+    prof, metrics, stage_t = run(a.scene, a.transient, a.periods, a.threads, a.wall_sample, a.skin)
     out = report(prof, metrics, stage_t, a.threads)
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=1))
