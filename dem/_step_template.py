@@ -1,13 +1,26 @@
 """Template body of the per-scene step kernels (see :func:`dem.kernels.make_stepper`; docs in dem/kernels.py).
 
-Not importable on its own: :mod:`dem.codegen` prepends a header defining the compile-time choices
-``pair`` (composed contact kernel), ``PERIODIC``, and the wall functions ``w_contacts``, ``w_distance``,
-``w_active``, ``w_material`` (dem.walls, or no-op stand-ins when the scene has no walls).
+The block between the two ``build-time names`` markers binds the compile-time choices to one of their values (the
+default contact model, the dem.walls kernels, not periodic), so that this file reads, imports and lints as a
+module. :func:`dem.kernels.make_stepper` cuts that block out, puts the scene's own header in front (``pair``,
+the composed contact kernel; ``PERIODIC``; ``MAX_WALL_CONTACTS``; the wall functions ``w_contacts``,
+``w_distance``, ``w_active``, ``w_material``, or no-op stand-ins when the scene has no walls) and appends
+dem/neighbour.py (``build_pairs``, ``split_chunks``: same-module calls).
 """
 import numpy as np
 from numba import njit, prange
 
-# build_pairs, split_chunks: dem/neighbour.py is appended to the generated module (same-module calls)
+# --- build-time names: dem.kernels.make_stepper cuts from here to the end marker ---
+from dem.contact.compose import make_pair_kernel
+from dem.contact.registry import ContactModel
+from dem.kernels import MAX_WALL_CONTACTS
+from dem.neighbour import build_pairs, split_chunks
+from dem.walls.kernels import (wall_contacts as w_contacts, wall_distance as w_distance,
+                               wall_is_active as w_active, wall_material as w_material)
+
+pair = make_pair_kernel(ContactModel())
+PERIODIC = False
+# --- end of build-time names ---
 
 S = MAX_WALL_CONTACTS
 STATUS_OK = 0

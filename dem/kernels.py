@@ -21,6 +21,7 @@ Particle–wall contacts are computed per particle in the second pass (each part
 from __future__ import annotations
 
 import importlib
+import re
 from pathlib import Path
 
 from .codegen import load_variant
@@ -57,6 +58,9 @@ def w_material(walls, w):
     return 0
 """
 
+#: the template's stand-in bindings of the compile-time names, replaced by the scene's header
+_BUILD_TIME_NAMES = re.compile(r"^# --- build-time names:.*?^# --- end of build-time names ---\n", re.S | re.M)
+
 _WALLS = ("from {mod} import wall_contacts as w_contacts, wall_distance as w_distance, "
           "wall_is_active as w_active, wall_material as w_material\n")
 
@@ -72,7 +76,10 @@ def make_stepper(model, periodic: bool, walls: str | None):
               + f"\nPERIODIC = {bool(periodic)}\nMAX_WALL_CONTACTS = {MAX_WALL_CONTACTS}\n"
               + (_WALLS.format(mod=walls) if walls else _NO_WALLS))
     here = Path(__file__).parent
-    body = (here / "_step_template.py").read_text() + "\n" + (here / "neighbour.py").read_text().replace("from __future__ import annotations\n", "")
+    template, cut = _BUILD_TIME_NAMES.subn("", (here / "_step_template.py").read_text(), count=1)
+    if cut != 1:
+        raise RuntimeError("dem/_step_template.py: the build-time names block (its two marker lines) is missing")
+    body = template + "\n" + (here / "neighbour.py").read_text().replace("from __future__ import annotations\n", "")
     deps = [here / "neighbour.py", *sorted((here / "contact").glob("*.py"))]
     if walls:
         mod = importlib.import_module(walls)
