@@ -29,9 +29,14 @@ def fingerprint(st: FEMSettings, inlet_id: str) -> str:
 
 
 def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm=None,
-                 extra_metrics: dict | None = None, inlet_id: str = "", progress=None) -> dict:
+                 extra_metrics: dict | None = None, inlet_id: str = "", progress=None,
+                 start: dict | None = None) -> dict:
     """Build the mesh, march to t_end (or on to the periodic state, up to t_max), write outputs to ``outdir`` (if
     given) and return the metrics.
+
+    ``start``: a checkpoint of this mesh (:func:`fem.flow.checkpoint.read_checkpoint`) to start from instead of the
+    cold start: its state, and its last screw period of record as the period before the first (the periodic
+    criterion compares the first period with it), so the record holds one period before the start.
 
     With ``outdir`` and an ``inlet_id`` (a string naming the inlet: a hash of the inlet file, or the uniform speed),
     the state is checkpointed to ``outdir/checkpoint.npz`` at every screw period, and a run whose checkpoint fits
@@ -84,6 +89,10 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
             ckpt.restore(flow, ck)
             series, resumed = ck["series"], t_ck
             k[0] = len(series.get("times", []))
+    elif start is not None:
+        ckpt.restore(flow, start)
+        series = _last_period(start["series"], st.period)
+        k[0] = len(series["times"])
     state = {"periodic": None}
 
     def periodic(rec, t) -> bool:
@@ -138,6 +147,14 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     res["roll_angle"] = probe.roll_angle
     metrics["_series"] = res
     return metrics
+
+
+def _last_period(series: dict, period: float) -> dict:
+    """The record of the last screw period (T_S − t, T_S], with the step at its start (the period's storage)."""
+    t = np.asarray(series["times"], float)
+    keep = t >= t[-1] - period * (1 + 1e-9)
+    return {k: [v for v, s in zip(vals, keep) if s] for k, vals in series.items() if k != "messages"} | {
+        "messages": []}
 
 
 class _Progress:

@@ -1,5 +1,7 @@
 """The 95 % band of a FEM run's traces from the DEM sampling noise: the FEM rerun on each delete-a-group jackknife
 replicate g = 1 … G of the harmonic inlet fit, SE² = (G − 1)/G Σ_g (θ_g − θ̄)², half-width t_{G−1, 0.975} SE.
+Each rerun starts from the main run's final state and marches to its own periodic state (the periodic state does
+not depend on the start: verify case ``periodic_state_start_independent``).
 """
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ from dataclasses import replace
 import numpy as np
 
 from fem.feeds import cg_inlet
+from fem.flow.checkpoint import read_checkpoint
 from fem.nip_run import run_settings
 from fem.scene_settings import FEMInputError, FEMSettings
 
@@ -18,11 +21,13 @@ __all__ = ["noise_band", "BAND_SERIES"]
 BAND_SERIES = ("density_A", "density_B", "pressure_A", "pressure_B", "peak_pressure")
 
 
-def noise_band(st: FEMSettings, inlet, series: dict) -> dict:
+def noise_band(st: FEMSettings, inlet, series: dict, start) -> dict:
     """The 95 % band of the last period's A/B traces, mean ρ_gap and peak pressure from the DEM sampling noise:
     the FEM rerun on each delete-a-group jackknife replicate g = 1 … G of the harmonic inlet fit
     (coarse_grain/harmonic.py ``group_replicates``), SE² = (G − 1)/G Σ_g (θ_g − θ̄)², half-width t_{G−1, 0.975} SE.
-    The replicates start cold and march as long as the main run, so the band is that of the same state."""
+    ``start``: the main run's final checkpoint (fem/flow/checkpoint.py); each replicate starts from it and marches
+    on until the periodic criterion (fem/flow/march.py ``settled_run``) holds again, at most as long as the main run
+    marched; the band is over each replicate's last period, at the main run's phases."""
     import time
 
     from scipy import stats
@@ -39,15 +44,24 @@ def noise_band(st: FEMSettings, inlet, series: dict) -> dict:
     last = slice(max(0, len(t) - n_last), None)
     reps = {k: [] for k in BAND_SERIES}
     gap = []
-    quiet = replace(st, t_max=None, t_end=float(t[-1]))   # as far as the main run went
+    ck = read_checkpoint(start)
+    t0 = float(ck["meta"]["t"])
+    if abs(t0 - float(t[-1])) > 1e-9 * st.period:
+        raise RuntimeError(f"noise band: the checkpoint {start} is at t = {t0:.6g} s, the main run ended at "
+                           f"{float(t[-1]):.6g} s")
+    on = replace(st, t_end=t0, t_max=2.0 * t0)        # from the main run's end, as long again at most
+    periods, settled = [], []
     for g in range(G):
         f, _ = cg_inlet(inlet, replicate=g)
-        r = run_settings(quiet, f, None, progress="off")["_series"]
-        if len(r["times"]) != len(t):
-            raise RuntimeError(f"noise band: replicate {g} recorded {len(r['times'])} steps, the main run {len(t)}")
+        r = run_settings(on, f, None, progress="off", start=ck)["_series"]
+        shift = (np.asarray(r["times"], float)[-n_last:] - t[last]) / st.period   # whole periods
+        if len(shift) != n_last or np.max(np.abs(shift - np.round(shift))) > 1e-6:
+            raise RuntimeError(f"noise band: replicate {g}'s last period is not at the main run's phases")
         for k in BAND_SERIES:
-            reps[k].append(np.asarray(r[k], float)[last])
-        gap.append(float(np.mean(np.asarray(r["density_gap"], float)[last])))
+            reps[k].append(np.asarray(r[k], float)[-n_last:])
+        gap.append(float(np.mean(np.asarray(r["density_gap"], float)[-n_last:])))
+        periods.append(round((float(r["times"][-1]) - t0) / st.period, 6))
+        settled.append(r["periodic_reached_at"] is not None)
     q = float(stats.t.ppf(0.975, G - 1))
 
     def half_width(a):
@@ -55,8 +69,9 @@ def noise_band(st: FEMSettings, inlet, series: dict) -> dict:
         d = a - a.mean(axis=0)
         return q * np.sqrt((G - 1) / G * np.sum(d * d, axis=0))
 
-    out = {"method": "delete-a-group jackknife over the CG window, the FEM run on each replicate", "replicates": G,
-           "level": 0.95, "times_s": t[last].tolist()}
+    out = {"method": "delete-a-group jackknife over the CG window, the FEM run on each replicate from the main "
+                     "run's final state to its periodic state", "replicates": G, "level": 0.95,
+           "times_s": t[last].tolist(), "replicate_periods": periods, "replicate_periodic": settled}
     for k in BAND_SERIES:
         out[f"{k}_half_width"] = half_width(reps[k]).tolist()
         out[f"{k}_replicates"] = np.asarray(reps[k]).tolist()

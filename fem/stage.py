@@ -92,7 +92,7 @@ def run(scene, outdir, inlet=None, **overrides) -> dict:
     m = run_settings(st, f, outdir, scene_text=text, extra_metrics=dem_rate, inlet_id=inlet_id)
     series = m.pop("_series", None)
     if scene.fem.noise_band and inlet is not None and outdir is not None:
-        m["noise_band"] = noise_band(st, inlet, series)
+        m["noise_band"] = noise_band(st, inlet, series, Path(outdir) / "checkpoint.npz")
         m["wall_time_s"] += m["noise_band"]["wall_time_s"]
     if series is not None:
         m["side_to_side"] = side_to_side_record(st, series, m.get("noise_band"))
