@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import html
 import json
-import os
 from pathlib import Path
 
+from .atomic import write_text
 from .provenance import git_commit, package_version, utc_now
 from .run_caveats import caveats  # re-exported: moved out (report <-> figures cycle)
 
@@ -294,16 +294,9 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
               f"- report written {utc_now()}", "", "Scene file as run:", "", "```yaml",
               scene.source_text.rstrip() or "(not recorded)", "```", ""]
     md = "\n".join(lines)
-    _atomic_write(root / "report.md", md)
-    _atomic_write(root / "report.html", _to_html(md, scene.name))
+    write_text(root / "report.md", md)
+    write_text(root / "report.html", _to_html(md, scene.name))
     return root / "report.md"
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _to_html(md: str, title: str) -> str:

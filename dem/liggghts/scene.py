@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shlex
 import sys
 import time
@@ -39,6 +38,7 @@ from dem.scenes.b050h import b050h_geometry
 from dem.scenes.prefill import prefill
 from dem.scenes.walls import build_device_walls, part_triangles
 from dem.walls.motion import last_alignment
+from pipeline.atomic import write_json
 from pipeline.contracts.liggghts_dump import iter_dumps
 from pipeline.contracts.particles import ParticlesWriter
 from pipeline.contracts.throughput import write_throughput
@@ -295,7 +295,5 @@ def run_scene(scene, outdir, *, np: int | None = None, dry_run: bool = False, ti
                         "log": str(res.log)})
         metrics.update(_convert(scene, deck_dir, outdir, plan))
     metrics["wall_time_s"] = time.perf_counter() - t0
-    tmp = outdir / ".metrics.json.tmp"
-    tmp.write_text(json.dumps(metrics, indent=1, default=float))
-    os.replace(tmp, outdir / "metrics.json")
+    write_json(outdir / "metrics.json", metrics, indent=1)
     return metrics

@@ -17,6 +17,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from pipeline.atomic import atomic_path
 from pipeline.scene import load_scene
 
 from .b050h import b050h_geometry
@@ -37,10 +38,9 @@ def export_stl(scene, outdir=DEFAULT_DIR, resolution: float | None = None) -> di
     for p in g.parts:
         V, F = part_triangles(p, res)
         path = outdir / f"{p.name}.stl"
-        tmp = path.with_name(f".{path.stem}.tmp.stl")
-        meshio.write(tmp, meshio.Mesh(np.asarray(V, float), [("triangle", np.asarray(F, np.int64))]),
-                     file_format="stl", binary=True)
-        tmp.replace(path)
+        with atomic_path(path) as tmp:
+            meshio.write(tmp, meshio.Mesh(np.asarray(V, float), [("triangle", np.asarray(F, np.int64))]),
+                         file_format="stl", binary=True)
         paths[p.name] = path
         meta[p.name] = {"file": path.name, "role": p.role, "omega_rad_s": p.omega,
                         "axis_point": None if p.rot_point is None else np.asarray(p.rot_point).tolist(),

@@ -36,7 +36,6 @@ fig. 3.10 diagnostics at z0 and z2); ``full`` snapshots the whole system every `
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import time
@@ -50,6 +49,7 @@ from dem.contact import ContactModel
 from dem.materials import DemInputError, Material, MaterialTable
 from dem.walls.motion import last_alignment, theta_omega
 from pipeline import interrupt as _interrupt
+from pipeline.atomic import write_json
 from pipeline.contracts.common import ContractError
 from pipeline.contracts.particles import PartialParticlesWriter
 from pipeline.contracts.throughput import write_throughput
@@ -427,7 +427,7 @@ class B050HRun:
         metrics["phase_origin"] = phase_origin
         metrics["resumed_from_t"] = t_resumed
         metrics["checkpoint_t"] = None if status in ("ok", "stopped") else ck_last
-        _write_json_atomic(self.outdir / "metrics.json", metrics)
+        write_json(self.outdir / "metrics.json", metrics)
         if status in ("ok", "stopped"):   # the outputs are written (the partial file is particles.h5 now)
             ck_path.unlink(missing_ok=True)
         if stop is not None:
@@ -492,8 +492,3 @@ class B050HRun:
         }
 
 
-def _write_json_atomic(path, obj):
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(obj, indent=2, default=float) + "\n")
-    os.replace(tmp, path)

@@ -3,28 +3,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from pipeline.atomic import atomic_path, write_text
+
 __all__ = ["write_json", "write_settled", "read_settled"]
-
-
-def _atomic_write(path: Path, write):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def _finite_or_none(v):
@@ -39,19 +24,13 @@ def _finite_or_none(v):
 
 def write_json(path, data: dict):
     """Atomic JSON; a non-finite float (e.g. h_R/h_L at h_L = 0) is written as null."""
-    data = _finite_or_none(data)
-
-    def w(tmp):
-        with open(tmp, "w") as f:
-            json.dump(data, f, indent=1, sort_keys=True, allow_nan=False)
-    return _atomic_write(Path(path), w)
+    return write_text(path, json.dumps(_finite_or_none(data), indent=1, sort_keys=True, allow_nan=False))
 
 
 def write_settled(path, settled: dict):
-    def w(tmp):
-        with open(tmp, "wb") as f:
-            np.savez(f, **settled)
-    return _atomic_write(Path(path), w)
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez(f, **settled)
+    return Path(path)
 
 
 def read_settled(path) -> dict:
