@@ -283,8 +283,8 @@ def johanson_inputs_from_dpc(rho_lo: float = 0.30, rho_hi: float = 0.80, mu_wall
     Each input is taken where it acts in Johanson's model. K acts in the nip region, which compacts the powder from
     rho_lo (= rho_alpha) to rho_hi (= rho_gap). delta acts only in the slip region (J1, and nu), where the theory
     keeps the powder at rho_alpha: ``delta_at="slip"`` (default) takes beta(rho_lo); ``delta_at="mean"`` the mean of
-    beta(rho) over the K range's ln(rho) grid (the choice before the ninth session; it puts the nip region's
-    beta, 66-69 deg for MCC above rho = 0.4, into the slip region, whose rho = 0.30 has 54 deg)."""
+    beta(rho) over the K range's ln(rho) grid (it puts the nip region's beta, 66-69 deg for MCC above rho = 0.4,
+    into the slip region, whose rho = 0.30 has 54 deg)."""
     if delta_at not in ("slip", "mean"):
         raise JohansonInputError(f"delta_at = {delta_at!r}: allowed 'slip' (beta at rho_lo), 'mean' (mean over "
                                  f"[rho_lo, rho_hi])")

@@ -23,8 +23,8 @@ SWEEPS = {
                                fills=tuple(round(0.05 * k, 2) for k in range(1, 21))),
                           dict(shaft_radii=(0.0095,), omegas=(48.0,), mu_pc=THESIS_MU_PC,
                                fills=tuple(round(0.05 * k, 2) for k in range(1, 21)))]),
-    # reduced to what a shared 2-core machine runs in about an hour at one thread (measured 2026-12-12, load 5-8:
-    # 150-300 s of wall per point): one pitch, 0.6 s transient + 1 s of data; ε steps of 0.1 around the top of the
+    # reduced to what a shared 2-core machine runs in about an hour at one thread (150-300 s of wall per point,
+    # docs/conveyor.md): one pitch, 0.6 s transient + 1 s of data; ε steps of 0.1 around the top of the
     # large shaft (ρ_S = 0.59) for the minimum (and 0.8, full), coarse ε (0.2, 0.6, 1.0) for the others; the ω collapse at 34.3 rpm
     # on two shafts; the two extreme frictions at one fill
     "quick": dict(settings=dict(n_pitches=1, settle_time=0.25, settle_rounds=3, transient_time=0.6,
