@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import h5py  # noqa: F401  -- before dolfinx (see fem/stage.py)
 import numpy as np
 
+from pipeline.scene import load_scene
 from pipeline.verification import Case, Catalogue
 
 __all__ = ["run_cases", "CATALOGUE", "case_mass_balance_steady", "case_uniform_inlet_width_symmetry",
@@ -21,6 +23,7 @@ __all__ = ["run_cases", "CATALOGUE", "case_mass_balance_steady", "case_uniform_i
            "case_mass_balance_periodic", "case_mass_balance_tiny_nip", "case_inlet_signal_survival"]
 
 _CACHE: dict = {}
+ROOT = Path(__file__).resolve().parents[1]
 
 _MASS = "inlet mass rate over the same window (discrete budget; storage and clipped mass also <= 1 % of the inflow)"
 CATALOGUE = Catalogue(__name__, [
@@ -39,8 +42,8 @@ CATALOGUE = Catalogue(__name__, [
     Case("mass_balance_periodic", "outlet_mass_rate_period_mean", 0.01, _MASS + ", periodic inlet"),
     Case("mass_balance_tiny_nip", "outlet_mass_rate_last_period", 0.01, _MASS + ", the tiny nip cut at 45 deg"),
     Case("inlet_signal_survival", "gap_density_amplitude", 0.10, "first harmonic of the gap density of a periodic "
-         "inlet, the scenes' scheme (BDF2 with the extrapolated u*, T_S/48) against the same at T_S/96 (quick) or "
-         "T_S/192 (full)"),
+         "inlet, the scene's time scheme and step (quick: b050h_quick, full: b050h_standard) against the same at "
+         "half (quick) or a quarter (full) of the step"),
 ])
 
 
@@ -548,8 +551,10 @@ def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dic
                   "quick": quick})
 
 
-#: steps per screw period of the signal-survival reference (quick, full)
-SIGNAL_REFERENCE_STEPS = (96, 192)
+#: the signal-survival reference's step refinement over the scene's step (quick, full)
+SIGNAL_REFERENCE_REFINEMENT = (2, 4)
+#: the scenes whose FEM time scheme the signal case tests (quick, full)
+SIGNAL_SCENES = ("b050h_quick", "b050h_standard")
 
 
 def _uniform_sine_inlet(speed: float, amplitude: float, period: float):
@@ -613,29 +618,34 @@ def _signal_run(quick: bool, scheme: str, steps: int, extrapolate: bool = False)
     return _CACHE[key]
 
 
-SIGNAL_SCHEME = ("bdf2", 48, True)      # the scenes' density step: BDF2 advected with the extrapolated u*, T_S/48
+def signal_scheme(quick: bool) -> tuple[str, int, bool]:
+    """(fem.time_scheme, fem.steps_per_period, fem.velocity_extrapolation) of the scene the signal case tests."""
+    fs = load_scene(ROOT / "scenes" / f"{SIGNAL_SCENES[0 if quick else 1]}.yaml").fem
+    return fs.time_scheme, fs.steps_per_period, fs.velocity_extrapolation
 
 
 def case_inlet_signal_survival(quick: bool = False) -> dict:
     """A width-uniform periodic inlet u_z = U (1 + 0.2 sin(2πt/T_S)) (the scenes' model, the quick domain; full: its
     mesh refined by 2, :func:`_signal_run`): the first harmonic of the gap density (width mean on the mid-plane,
-    fit at T_S over the last period with a linear trend) with the scenes' scheme (``SIGNAL_SCHEME``: BDF2 with the
-    extrapolated advecting velocity u* at T_S/48) against the same scheme at T_S/96 (quick) or T_S/192 (full),
-    within 10 %.  Alongside, at T_S/24: BDF2 with the lagged u_n (u* is unstable there) and backward Euler.
+    fit at T_S over the last period with a linear trend) with the scene's time scheme and step (:func:`signal_scheme`:
+    scenes/b050h_quick.yaml, full: b050h_standard.yaml) against the same scheme at half (quick) or a quarter (full)
+    of its step, within 10 %.  Alongside, at T_S/24: BDF2 with the lagged u_n (u* is unstable there) and backward
+    Euler.
     Recorded per run: the amplitude ratio to the reference, the same ratio per screw period of travel
     ((A/A_ref)^(T_S/t_transit), t_transit = ∫dz/u_z on the centre line), and the damping |amplification|^N a scheme
     applies to a pure oscillation over one period of N steps (time_scheme.oscillation_amplification).  The SUPG τ
     contains 2/Δt, so the reference is the same scheme at a finer step, not a step-independent limit."""
     from fem.flow.time_scheme import oscillation_amplification
-    n_ref = SIGNAL_REFERENCE_STEPS[0 if quick else 1]
-    scheme, steps, extrapolate = SIGNAL_SCHEME
+    scheme, steps, extrapolate = signal_scheme(quick)
+    n_ref = SIGNAL_REFERENCE_REFINEMENT[0 if quick else 1] * steps
     runs = {"chosen": _signal_run(quick, scheme, steps, extrapolate),
             "bdf2": _signal_run(quick, "bdf2", 24), "euler": _signal_run(quick, "euler", 24),
             "reference": _signal_run(quick, scheme, n_ref, extrapolate)}
     ref = runs["reference"]
     T = ref["st"].period
     par = {"inlet_amplitude": ref["inlet_amplitude"], "inlet_speed_m_s": ref["inlet_speed_m_s"],
-           "period_s": T, "chosen_scheme": f"{scheme}, T_S/{steps}, " + ("u*" if extrapolate else "u_n"),
+           "period_s": T, "scene": SIGNAL_SCENES[0 if quick else 1],
+           "chosen_scheme": f"{scheme}, T_S/{steps}, " + ("u*" if extrapolate else "u_n"),
            "reference_steps_per_period": n_ref, "velocity_degree": ref["st"].flow.velocity_degree,
            "mesh_nz_ny_nx": [ref["st"].mesh.n_z, ref["st"].mesh.n_y, ref["st"].mesh.n_x],
            "transit_time_s": ref["transit_s"], "transit_over_period": ref["transit_s"] / T,

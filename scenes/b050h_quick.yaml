@@ -51,8 +51,8 @@ cg:
 fem:
   mesh: {size: 0.004, refinement: 0.5}
   inlet_angle: 35.0     # FEM inlet on the rolls, upstream of the nip; the z1 CG field is carried to it (fem-flow.md)
-  steps_per_period: 48          # with the extrapolated velocity: the screw's signal reaches the gap (verify fem)
+  steps_per_period: 96          # T_S/48 loses a quarter of the screw's signal at the gap (verify fem, signal case)
   velocity_extrapolation: true
   n_periods: 3.0
   max_periods: 8.0      # then on to the periodic state: two consecutive settled periods (reached after ~5)
-  noise_band: true      # 4 more FEM runs on the CG's jackknife inlets: the DEM-noise band of fig. 3.15 (~1 min)
+  noise_band: true      # 4 more FEM runs, from the main run's end, on the CG's jackknife inlets: the band of fig. 3.15

@@ -134,8 +134,8 @@ def test_bdf2_period_budget_of_the_periodic_inlet(signal_case):
 
 
 def test_bdf2_carries_the_inlet_signal_nearer_the_fine_step_reference(signal_case):
-    """The first harmonic of the gap density at T_S/24: BDF2 is nearer the T_S/96 reference than backward Euler,
-    with at most 0.6 of Euler's error (measured 0.52; a first-order density step would give ~1)."""
+    """The first harmonic of the gap density at T_S/24: BDF2 is nearer the fine-step reference than backward Euler,
+    with at most 0.6 of Euler's error (a first-order density step would give ~1)."""
     c, _ = signal_case
     p = c["parameters"]
     ref = p["reference_amplitude"]
@@ -144,5 +144,5 @@ def test_bdf2_carries_the_inlet_signal_nearer_the_fine_step_reference(signal_cas
     assert p["bdf2_step_cuts"] == 0 and p["euler_step_cuts"] == 0
     assert p["bdf2_gap_density_width_asymmetry_max"] < 0.01         # Q1 under BDF2 keeps the width symmetry
     assert p["euler_damping_per_period_theory"] == pytest.approx(0.4514, abs=1e-4)
-    # the scenes' scheme (BDF2 with the extrapolated u*, T_S/48) is within the case's 10 % of its T_S/96 value
+    # the quick scene's scheme and step (scenes/b050h_quick.yaml) is within the case's 10 % of its half-step value
     assert abs(p["chosen_amplitude"] - ref) < 0.10 * ref and p["chosen_step_cuts"] == 0
