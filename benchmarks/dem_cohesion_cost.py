@@ -30,7 +30,7 @@ def _bed(normal: str, n: int, steps: int, threads: int, register: bool, settle: 
         import dem.contact.normal_elastoplastic as ep  # noqa: F401,PLC0415
     from dem.contact import ContactModel  # noqa: PLC0415
     from dem.contact.compose import pair_header  # noqa: PLC0415
-    from dem.engine import DemSetup, Particles, Simulation  # noqa: PLC0415
+    from dem import DemSetup, Particles, Simulation  # noqa: PLC0415
     from dem.materials import Material, MaterialTable  # noqa: PLC0415
     from dem.walls import WallSet  # noqa: PLC0415
 

@@ -6,7 +6,8 @@ from pipeline.numba_threads import use_safe_threading_layer
 use_safe_threading_layer()
 
 from .contact import ContactModel
-from .engine import (Callback, DemSetup, Insertion, Particles, Periodic, Removal, Simulation, SimulationError)
+from .engine import Simulation, SimulationError
+from .setup import Callback, DemSetup, Insertion, Particles, Periodic, Removal
 from .materials import DemInputError, Material, MaterialTable
 from .timestep import TimeStepError, hertz_time, rayleigh_time
 

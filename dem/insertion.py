@@ -1,4 +1,4 @@
-"""Non-overlapping random placement of spheres in a box (rate-based insertion, see :class:`dem.engine.Insertion`).
+"""Non-overlapping random placement of spheres in a box (rate-based insertion, see :class:`dem.setup.Insertion`).
 
 Each new sphere of radius r_k gets up to ``attempts`` uniform random centres in [lo + r_k, hi − r_k]; a centre is
 accepted when it overlaps neither an existing particle nor a sphere placed before it (|x − x_j| ≥ r_k + r_j).

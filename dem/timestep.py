@@ -5,7 +5,7 @@
   t_H = 2.87 (m*² / (R* Y*² v_max))^(1/5)  (s), over particle–particle (R* = R/2, m* = m/2 for the smallest
   particle) and particle–wall (R* = R, m* = m) pairs.
 
-Limits (defaults of :class:`dem.engine.DemSetup`, documented in docs/dem-engine.md):
+Limits (defaults of :class:`dem.setup.DemSetup`, documented in docs/dem-engine.md):
 dt ≤ ``RAYLEIGH_FRACTION`` · t_R (0.6) and dt ≤ ``HERTZ_FRACTION`` · t_H (0.15, i.e. ≥ ~7 steps per contact at
 v_max). Why 0.6: a LIGGGHTS bed of the Table 3.2 particles (t_R = 1.75e-6 s) was stable at dt = 1e-6 s (0.57 t_R)
 and lost most particles at 5e-6 s (2.9 t_R) (the B050H bed on LIGGGHTS; docs/dem-engine.md, time-step guard); smaller fractions buy accuracy, which is a

@@ -29,7 +29,8 @@ from dem.walls import WallSet
 from pipeline.verification import Case, Catalogue
 
 from .contact import ContactModel
-from .engine import Callback, DemSetup, Particles, Periodic, Simulation
+from .engine import Simulation
+from .setup import Callback, DemSetup, Particles, Periodic
 from .materials import Material, MaterialTable
 from .oblique_reference import oblique_reference, psi
 

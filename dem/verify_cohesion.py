@@ -30,7 +30,8 @@ from pipeline.verification import Case, Catalogue
 
 from .contact import ContactModel, make_pair_kernel
 from .contact import normal_elastoplastic as ep
-from .engine import Callback, DemSetup, Particles, Simulation
+from .engine import Simulation
+from .setup import DemSetup, Particles
 from .materials import Material
 from .scenes.uniaxial import UniaxialSpec, run_uniaxial
 

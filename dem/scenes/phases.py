@@ -44,7 +44,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from dem.engine import Callback, DemSetup, Particles, Simulation, SimulationError
+from dem.engine import Simulation, SimulationError
+from dem.setup import Callback, DemSetup, Particles
 from dem.contact import ContactModel
 from dem.materials import DemInputError, Material, MaterialTable
 from dem.walls.motion import last_alignment, theta_omega

@@ -32,7 +32,8 @@ from numba import njit
 import dem.walls as W
 from dem.contact import ContactModel
 from dem.contact import normal_elastoplastic as ep
-from dem.engine import Callback, DemSetup, Particles, Simulation
+from dem.engine import Simulation
+from dem.setup import Callback, DemSetup, Particles
 from dem.kernels import MAX_WALL_CONTACTS
 from dem.materials import DemInputError, Material
 

@@ -30,7 +30,8 @@ import numpy as np
 from numba import njit
 
 from dem.contact import ContactModel
-from dem.engine import Callback, DemSetup, Particles, Simulation
+from dem.engine import Simulation
+from dem.setup import Callback, DemSetup, Particles
 from dem.materials import Material, MaterialTable
 from pipeline.verification import Case, Catalogue
 

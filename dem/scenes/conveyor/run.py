@@ -9,7 +9,8 @@ from dataclasses import asdict
 import numpy as np
 
 from dem.contact import ContactModel
-from dem.engine import Callback, DemSetup, Particles, Periodic, Simulation
+from dem.engine import Simulation
+from dem.setup import Callback, DemSetup, Particles, Periodic
 
 from .filling import _periodic_clear, lattice_fill
 from .formulas import efficiency, fill_from_epsilon, occupied_area, screw_velocities
