@@ -9,7 +9,7 @@ description: >
   (3) Young's modulus 1e6 Pa, not 1e10 Pa (dt 4e-5 s instead of 1e-6 s);
   (4) a geometric pre-fill, not pouring;
   (5) a DEM gap of 12 mm, not 3.6 mm (the thesis also widens the DEM gap; this screw delivers more than 6 mm passes);
-  (6) 4 screw periods of data, not 5, and a one-period steady-state window;
+  (6) a one-period steady-state window (the data: 6 screw periods, the thesis' 5 and one more);
   (7) a coarse FEM mesh (4 mm);
   (8) an FEM gap of 6 mm, not 2 mm: at 2 mm the nip cannot pass this feed below full density
       (the mass balance gives a ribbon density of ~1.8); at 6 mm it is ~0.6, a usual MCC ribbon;
@@ -40,14 +40,14 @@ dem:
   max_overlap: 0.3       # the flight's end face sweeps the bed at the back wall: overlaps up to ~0.25 r
   output_interval: 0.01
   full_snapshot_interval: 0.25
-  gathering_periods: 4   # the harmonic fit's noise falls as 1/sqrt(periods): ~12 % on the inlet v_z at 4
+  gathering_periods: 6   # the harmonic fit's noise falls as 1/sqrt(periods) (docs/accuracy-cost.md)
   loading: {mode: prefill, insertion_rate: 7500.0, screw_speed_fraction: 0.25, target_particles: 40000,
             max_time: 0.2}
   steady: {threshold: 0.10, window_periods: 1.0, max_transient_time: 5.0}   # one-period means scatter by ~5 %
 cg:
   grid: {size: 0.045, nx: 39, ny: 25}
   width_factor: 2.5       # Δ = 2.5 r_P: eq. 3.10 holds on the 4.5 cm square
-  n_periods: 4          # the whole gathering window
+  n_periods: 6          # the whole gathering window
 fem:
   mesh: {size: 0.004, refinement: 0.5}
   inlet_angle: 35.0     # FEM inlet on the rolls, upstream of the nip; the z1 CG field is carried to it (fem-flow.md)
