@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipeline.contracts.inlet_fields import InletFields, InletHarmonics
+
 from .fields import coarse_grain, velocity_from_densities
 from .harmonic import (HarmonicError, benjamini_hochberg, group_replicates, harmonic_fit, linearised_velocity)
 from .phase import bins_from_spacing, phase_average
@@ -28,8 +30,6 @@ def inlet_fields_from_snapshots_of(settings: CGSettings, snaps, t_ref: float | N
                                    t_start: float | None = None):
     """The phase average of already coarse-grained snapshot fields (``SnapshotFields``); see
     :func:`inlet_fields_from_snapshots`."""
-    from pipeline.contracts.inlet_fields import InletFields
-
     g = settings.grid()
     if settings.phase_method == "harmonic":
         return _harmonic_inlet(settings, snaps, t_ref, t_start) + (None,)
@@ -47,8 +47,6 @@ def inlet_fields_from_snapshots_of(settings: CGSettings, snaps, t_ref: float | N
 def _harmonic_inlet(settings: CGSettings, snaps, t_ref, t_start):
     """The harmonic phase average of the snapshot fields over [t_start, t_start + N T_S): (InletFields, snaps);
     the phase snapshots of the contract are the fit evaluated at round(T_S/Δt) (or ``phase_bins``) phases."""
-    from pipeline.contracts.inlet_fields import InletFields, InletHarmonics
-
     T, N = settings.period, settings.n_periods
     t = snaps.times
     t_ref = float(t[0]) if t_ref is None else float(t_ref)

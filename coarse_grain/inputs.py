@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from pipeline.contracts.liggghts_dump import iter_dumps
+
 __all__ = ["InputError", "particles_series", "liggghts_series"]
 
 
@@ -50,8 +52,6 @@ def particles_series(pfile, group: str = "plane", t_min: float = -math.inf, t_ma
 
 def liggghts_series(pattern, timestep_size: float, time_offset: float = 0.0):
     """Yield (t, columns) for every frame of the LIGGGHTS dump files matching ``pattern`` (timestep order)."""
-    from pipeline.contracts.liggghts_dump import iter_dumps  # ground floor
-
     if not (math.isfinite(timestep_size) and timestep_size > 0):
         raise InputError(f"timestep_size={timestep_size!r} must be the positive DEM time step δt in s")
     for frame in iter_dumps(pattern):

@@ -45,6 +45,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipeline.contracts.common import atomic_h5, open_contract, read_provenance
+
 __all__ = ["FORMAT", "VERSION", "write_profiles", "read_profiles"]
 
 FORMAT = "rollcomp.cg_profiles"
@@ -60,8 +62,6 @@ def _put(g, name, a):
 
 def write_profiles(path, data: dict, scene_text: str = "", attrs: dict | None = None) -> None:
     """Write ``data`` = {group: {dataset: array, "attrs": {...}}} atomically (layout in the module docstring)."""
-    from pipeline.contracts.common import atomic_h5  # ground floor; imported lazily
-
     clean = {}
     for k, v in (attrs or {}).items():
         if isinstance(v, float) and not np.isfinite(v):
@@ -81,7 +81,6 @@ def write_profiles(path, data: dict, scene_text: str = "", attrs: dict | None = 
 def read_profiles(path) -> dict:
     """Read a ``profiles.h5`` into {group: {dataset: array, "attrs": dict}}, root attributes under "attrs"."""
     import h5py
-    from pipeline.contracts.common import open_contract, read_provenance
 
     out = {}
     with open_contract(path, FORMAT, VERSION) as f:

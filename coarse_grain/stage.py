@@ -21,8 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.contracts.inlet_fields import write_inlet_fields
+from pipeline.contracts.particles import read_particles
+from pipeline.contracts.throughput import read_throughput
+from pipeline.scene import resolved_yaml
+
 from .diagnostics import cylindrical_profiles, dominant_period, plane_time_series, rotation_sign, throughput_deviation
 from .inlet import inlet_fields_from_snapshots
+from .inputs import liggghts_series
 from .profiles import write_profiles
 from .settings import CGSettings, SettingsError, settings_from_scene
 from .signal_metrics import inlet_harmonic_metrics, plane_signal_metrics
@@ -53,9 +59,6 @@ def _window(settings, plane_times, thr):
 
 def run_files(settings: CGSettings, outdir, particles_path, throughput_path=None, scene_text: str = "") -> dict:
     """The stage on explicit files (``run`` resolves them from the scene); returns the metrics dict."""
-    from pipeline.contracts.particles import read_particles
-    from pipeline.contracts.throughput import read_throughput
-
     settings.validate()
     thr = read_throughput(throughput_path) if throughput_path and Path(throughput_path).exists() else None
     with read_particles(particles_path) as pf:
@@ -67,8 +70,6 @@ def run_dumps(settings: CGSettings, outdir, pattern, timestep_size: float, time_
     """The stage on LIGGGHTS ``dump custom`` files matching the glob ``pattern`` (see ``coarse_grain.inputs``);
     the throughput at the monitoring planes (``diagnostic_planes`` and the CG plane) is counted from the frames
     (``max_jump``: see ``crossing_throughput``; set it for periodic boxes)."""
-    from .inputs import liggghts_series
-
     settings.validate()
     src = FramesSource(liggghts_series(pattern, timestep_size, time_offset))
     planes = sorted(set(settings.diagnostic_planes) | {settings.plane_z})
@@ -77,8 +78,6 @@ def run_dumps(settings: CGSettings, outdir, pattern, timestep_size: float, time_
 
 
 def _run_core(settings: CGSettings, outdir, src, thr, scene_text: str) -> dict:
-    from pipeline.contracts.inlet_fields import write_inlet_fields
-
     t0 = time.perf_counter()
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -194,7 +193,6 @@ def run(scene, outdir, *, dem_dir=None, settings: CGSettings | None = None) -> d
     settings = settings or settings_from_scene(scene)
     outdir = Path(outdir)
     dem_dir = Path(dem_dir) if dem_dir is not None else outdir.parent / "dem"
-    from pipeline.scene import resolved_yaml  # ground floor: the scene model
 
     scene_text = resolved_yaml(scene)
     return run_files(settings, outdir, dem_dir / "particles.h5", dem_dir / "throughput.h5", scene_text)

@@ -17,7 +17,9 @@ from .kernels import lucy_moment, normalisation, weight
 from pipeline.verification import Case, Catalogue
 
 from .harmonic import harmonic_fit
+from .inlet import inlet_fields_from_snapshots
 from .phase import phase_average
+from .settings import CGSettings
 
 __all__ = ["run_cases", "CASES", "CATALOGUE"]
 
@@ -316,9 +318,6 @@ def case_harmonic_false_positive(quick=False):
 def case_harmonic_pattern(quick=False):
     """Particles drawn afresh at every snapshot with v_z = v_0 + A cos(ω t − π x / l) + noise: the median over the
     grid of the fitted first-harmonic amplitude of v_z (CG, then the fit of the stage) against A."""
-    from .inlet import inlet_fields_from_snapshots
-    from .settings import CGSettings
-
     rng = np.random.default_rng(26)
     om, L, A, v0 = 48 * 2 * math.pi / 60, 0.03, 0.004, 0.01
     T = 2 * math.pi / om

@@ -6,7 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from coarse_grain.keys import InletInterpolator
+from fem.flow.feed_transport import carried_inlet, section_grid
 from fem.scene_settings import FEMSettings, feed_plane
+from pipeline.contracts.inlet_fields import read_inlet_fields
 
 __all__ = ["uniform_inlet", "periodic_inlet", "feed_inlet", "cg_inlet", "dem_inlet_rate"]
 
@@ -37,13 +40,10 @@ def feed_inlet(st: FEMSettings, inlet):
     (fem/flow/feed_transport.py); returns (callable, transport record or None)."""
     if st.z_cg is None or st.geometry.z_in - st.z_cg < 1e-12:
         return inlet, None
-    from fem.flow.feed_transport import carried_inlet
     return carried_inlet(inlet, st.geometry, st.z_cg, st.period)
 
 
 def cg_inlet(path, replicate: int | None = None):
-    from coarse_grain.keys import InletInterpolator
-    from pipeline.contracts.inlet_fields import read_inlet_fields
     interp = InletInterpolator(read_inlet_fields(path), outside="clamp", replicate=replicate)
 
     def f(points, t):
@@ -57,9 +57,6 @@ def dem_inlet_rate(path, st: FEMSettings, particle_density: float, n: int = 41, 
     ∫ (ρ_CG/ρ_s) v_z dA over the inlet rectangle (|x| ≤ w_R/2, |y| ≤ h_in), mean over one period (midpoint rule on
     an n × n grid, n_t phases).  The FEM carries ρ_in ∫ v_z dA with ρ_in = 0.30 (thesis 3.2.4), so the two differ by
     the CG solid fraction over ρ_in (docs/notes/2026-12-fem-flow-history.md, "Inlet density and mass flow")."""
-    from coarse_grain.keys import InletInterpolator
-    from fem.flow.feed_transport import section_grid
-    from pipeline.contracts.inlet_fields import read_inlet_fields
     interp = InletInterpolator(read_inlet_fields(path), outside="clamp")
     pts, dA, times = section_grid(st.geometry, feed_plane(st), n, interp.period, n_t)
     pts = pts[:, :2]

@@ -10,6 +10,9 @@ import math
 import numpy as np
 
 from fem.flow.march import PERIODIC_RUN, period_checks, settled_run
+from fem.johanson import johanson_inputs_from_dpc, nip_angle
+from fem.material.die import die_compaction_curve
+from fem.nip_estimates import domain_mass_estimates
 from fem.scene_settings import FEMSettings
 
 __all__ = ["FeedZoneMonitor", "plug_checks", "feed_needs", "inlet_plane_record", "periodic_stats", "nip_metrics"]
@@ -49,8 +52,6 @@ def plug_checks(st: FEMSettings, flow, res, zone: FeedZoneMonitor, m: dict) -> d
     """The no-plug checks of the last period: feed-zone density against ρ_in, the mean inlet normal stress, the
     domain's mass against the no-slip and Johanson estimates (fem/nip_estimates.py), and the peak pressure against
     the die-curve pressure at the ribbon density (fem-material.md)."""
-    from fem.material.die import die_compaction_curve
-    from fem.nip_estimates import domain_mass_estimates
     n_last = max(1, int(round(st.period / st.flow.dt)))
     rho_in = st.flow.inlet_density
 
@@ -65,7 +66,6 @@ def plug_checks(st: FEMSettings, flow, res, zone: FeedZoneMonitor, m: dict) -> d
            "inlet_normal_stress_Pa": last_mean(zone.stress)}
     alpha = None
     try:
-        from fem.johanson import johanson_inputs_from_dpc, nip_angle
         rho_gap = m["ribbon_density_estimate"]
         inp = johanson_inputs_from_dpc(rho_in, max(rho_gap, 1.01 * rho_in), st.flow.roll_friction)
         alpha = nip_angle(inp["K"], inp["delta"], inp["phi_w"], st.geometry.d_roll, st.geometry.gap)

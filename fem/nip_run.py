@@ -11,10 +11,19 @@ from pathlib import Path
 import h5py  # noqa: F401  -- before dolfinx: the dolfinx wheel's HDF5 breaks a later h5py import
 import numpy as np
 
+from fem.dpc import load_table
 from fem.feeds import feed_inlet
-from fem.flow.march import period_checks, settled_run
+from fem.flow import NipFlow
+from fem.flow import checkpoint as ckpt
+from fem.flow.field_files import FieldFiles
+from fem.flow.inlet import check_feed
+from fem.flow.march import march, period_checks, settled_run
+from fem.flow.outputs import NipProbe
 from fem.metrics import FeedZoneMonitor, feed_needs, inlet_plane_record, nip_metrics, plug_checks
 from fem.scene_settings import FEMSettings
+from meshes.nip_mesh import build_nip_mesh
+from pipeline.contracts.nip import NipData, write_nip
+from pipeline.progress import StageProgress
 
 __all__ = ["run_settings", "fingerprint"]
 
@@ -47,13 +56,6 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
     import dolfinx_solver  # noqa: F401
     from mpi4py import MPI
 
-    from fem.dpc import load_table
-    from fem.flow import NipFlow
-    from fem.flow.inlet import check_feed
-    from fem.flow.march import march
-    from fem.flow.outputs import NipProbe
-    from meshes.nip_mesh import build_nip_mesh
-
     comm = comm or MPI.COMM_WORLD
     inlet, transport = feed_inlet(st, inlet)
     mesh, ft = build_nip_mesh(st.geometry, st.mesh, comm)
@@ -71,7 +73,6 @@ def run_settings(st: FEMSettings, inlet, outdir=None, scene_text: str = "", comm
             for w in writers:
                 w.write(fl.t)
 
-    from fem.flow import checkpoint as ckpt
     ck_path = Path(outdir) / "checkpoint.npz" if (outdir is not None and inlet_id) else None
     fp = fingerprint(st, inlet_id) if ck_path is not None else ""
     t_stop = st.t_max if st.t_max is not None else st.t_end
@@ -162,7 +163,6 @@ class _Progress:
     simulated time on a terminal, a line per screw period with ``ROLLCOMP_PROGRESS=log`` (the Snakemake rules)."""
 
     def __init__(self, st, t_end, t0, flag=None):
-        from pipeline.progress import StageProgress
         self.period = st.period
         self.display = StageProgress(t_end, t0=t0, stage="FEM", flag=flag, every=0.0)
 
@@ -181,7 +181,6 @@ class _Progress:
 def _write_outputs(st, probe, res, metrics, outdir, scene_text, comm):
     if comm.rank != 0:
         return
-    from pipeline.contracts.nip import NipData, write_nip  # lazy: ground floor
     outdir.mkdir(parents=True, exist_ok=True)
     extra = {"nip_angle": res["nip_angle"], "neutral_angle": res["neutral_angle"],
              "force_upper": res["force_upper"], "force_lower": res["force_lower"],
@@ -205,5 +204,5 @@ def _write_outputs(st, probe, res, metrics, outdir, scene_text, comm):
 
 
 def _open_writers(flow, outdir):
-    from fem.flow.field_files import FieldFiles   # velocity.bp (VTX); density and pressure in fields.xdmf
+    """The field files: velocity.bp (VTX), density and pressure in fields.xdmf."""
     return [FieldFiles(flow, outdir)]

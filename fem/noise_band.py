@@ -13,6 +13,7 @@ from fem.feeds import cg_inlet
 from fem.flow.checkpoint import read_checkpoint
 from fem.nip_run import run_settings
 from fem.scene_settings import FEMInputError, FEMSettings
+from pipeline.contracts.inlet_fields import read_inlet_fields
 
 __all__ = ["noise_band", "BAND_SERIES"]
 
@@ -32,7 +33,6 @@ def noise_band(st: FEMSettings, inlet, series: dict, start) -> dict:
 
     from scipy import stats
 
-    from pipeline.contracts.inlet_fields import read_inlet_fields
     h = read_inlet_fields(inlet).harmonic
     G = 0 if h is None else h.n_replicates
     if G < 2:

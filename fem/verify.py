@@ -14,6 +14,16 @@ from pathlib import Path
 import h5py  # noqa: F401  -- before dolfinx (see fem/stage.py)
 import numpy as np
 
+from fem.dpc import dpc_parameters, load_table, stress_ufl
+from fem.feeds import periodic_inlet, uniform_inlet
+from fem.flow import FlowSettings
+from fem.flow.outputs import kinematic_nip_angle, nip_angle_from_slip
+from fem.flow.time_scheme import oscillation_amplification
+from fem.johanson import johanson_for_dpc, johanson_nu, johanson_rolling
+from fem.material.die import die_compaction_curve
+from fem.nip_run import run_settings
+from fem.scene_settings import RATE0_REL_MIN, FEMSettings, default_speed
+from meshes.nip_mesh import NipGeometry, NipMeshParams
 from pipeline.scene import load_scene
 from pipeline.verification import Case, Catalogue
 
@@ -51,9 +61,6 @@ _case = CATALOGUE.record   # one verification case (pipeline.verification.Catalo
 
 
 def _base(quick: bool, **flow_kw):
-    from fem.flow import FlowSettings
-    from fem.scene_settings import FEMSettings
-    from meshes.nip_mesh import NipGeometry, NipMeshParams
     if quick:
         geo = NipGeometry(z_in=0.19)
         mesh = NipMeshParams(n_z=6, n_y=2, n_x=3)
@@ -68,9 +75,6 @@ def _uniform_run(quick: bool):
     """Uniform inlet, frictionless seals, marched to a steady state (shared by two cases)."""
     key = ("uniform", quick)
     if key not in _CACHE:
-        from fem.feeds import uniform_inlet
-        from fem.nip_run import run_settings
-        from fem.scene_settings import default_speed
         st = _base(quick, seal_friction=0.0)      # frictionless seals: the solution is uniform over the width
         st = replace(st, t_end=3.25 if quick else 8.0, record_from=0.0)
         U = default_speed(st)
@@ -115,9 +119,6 @@ def _johanson_run(quick: bool, mesh: tuple[int, int] | None = None):
     study (benchmarks/fem_johanson_mesh.py)."""
     key = ("johanson", quick, mesh)
     if key not in _CACHE:
-        from fem.johanson import johanson_for_dpc
-        from fem.feeds import uniform_inlet
-        from fem.nip_run import run_settings
         # a small friction smoothing: the FEM nip angle grows with v_0 (docs/fem-flow.md); one element layer across
         # the width: uniform inlet and frictionless seals make the solution x-independent
         st = _base(quick, seal_friction=0.0, friction_smoothing_rel=0.02)
@@ -140,7 +141,6 @@ def _johanson_alpha(st, **kw) -> float:
     """Johanson's α for the case's powder and rolls with other input choices (``johanson_for_dpc`` keywords), for
     the record: ``K_method="secant"`` (K from the die curve's secant over [ρ_in, ρ_gap]) or ``delta_at="mean"``
     (δ from the mean β over the nip region's densities); docs/johanson.md."""
-    from fem.johanson import johanson_for_dpc
     g, fl = st.geometry, st.flow
     res, _ = johanson_for_dpc(g.d_roll, g.gap, g.w_roll, feed_pressure=1.0, rho_feed=fl.inlet_density, mu_wall=fl.roll_friction,
                               **kw)
@@ -151,7 +151,6 @@ def johanson_feed(theta, pressure, delta: float, phi_w: float) -> tuple[float, f
     """Where and at what pressure Johanson's slip region (J1) is fed from a FEM profile ``pressure(theta)``
     (theta ascending, rad; Pa): at the FEM's most upstream angle, or at Johanson's top angle π/2 − ν if the FEM
     domain reaches higher: the slip gradient is positive only below π/2 − ν."""
-    from fem.johanson import johanson_nu
     th = np.asarray(theta, float)
     th_feed = min(float(th[-1]), 0.5 * np.pi - johanson_nu(delta, phi_w) - 1e-9)
     return th_feed, float(np.interp(th_feed, th, np.asarray(pressure, float)))
@@ -181,7 +180,6 @@ def case_johanson_peak_pressure_ratio(quick: bool = False, mesh: tuple[int, int]
     larger than the FEM's (same source), and σ_max/σ_α = (ρ_gap/ρ_α)^K is exponential in K (docs/johanson.md).
     Also recorded: Johanson's whole model fed at the FEM's inlet pressure and angle (slip region J1 down to α, then
     J2), the nip region J2 fed at the FEM's own pressure at Johanson's α, and the FEM's pressure and density at α."""
-    from fem.johanson import johanson_rolling
     st, U, res, info, m = _johanson_run(quick, mesh)
     s = m["_series"]
     g = st.geometry
@@ -190,7 +188,6 @@ def case_johanson_peak_pressure_ratio(quick: bool = False, mesh: tuple[int, int]
     p_mean = np.mean(0.5 * (s["pressure_upper"][-n:] + s["pressure_lower"][-n:]), axis=0)     # (na, nx)
     p_c = p_mean[:, p_mean.shape[1] // 2]
     pk = float(np.mean(np.max(p_mean, axis=0)))
-    from fem.flow.outputs import kinematic_nip_angle, nip_angle_from_slip
     v_roll = st.flow.omega_roll * g.radius
     slip_mean = np.mean(s["slip_centre"][-n:], axis=0)
     nip, neutral = nip_angle_from_slip(th, slip_mean, v_roll)
@@ -299,9 +296,6 @@ def _periodic_run(quick: bool):
     recorded over two screw periods (shared by the period and the periodic mass-balance cases).
 
     The full domain runs at T_S/48: at T_S/24 its Newton cuts steps and the stored mass does not settle."""
-    from fem.feeds import periodic_inlet
-    from fem.nip_run import run_settings
-    from fem.scene_settings import default_speed
     key = ("periodic", quick)
     if key not in _CACHE:
         st = _base(quick)
@@ -348,11 +342,6 @@ def case_mass_balance_tiny_nip(quick: bool = False) -> dict:
     outlet mass rate over the last period equals the inflow within 1 %, with storage and clipped mass below 1 %.
     The full tiny domain (inlet at 75°) jams at the density ceiling instead; this case shows that the scheme
     conserves mass on this geometry where the nip can pass the feed."""
-    from fem.flow import FlowSettings
-    from fem.feeds import uniform_inlet
-    from fem.nip_run import run_settings
-    from fem.scene_settings import FEMSettings, RATE0_REL_MIN, default_speed
-    from meshes.nip_mesh import NipGeometry, NipMeshParams
     R, z_gap = 0.03, 0.074
     geo = NipGeometry(d_roll=2 * R, w_roll=0.03, gap=0.0045, w_chamber=0.05,
                       z_in=z_gap - R * math.sin(math.radians(45.0)), z_gap=z_gap)
@@ -431,9 +420,6 @@ def case_mesh_convergence_peak_pressure(quick: bool = False) -> dict:
     (consistent with the scheme) and the finest value is within 5 % of P∞.  The roll force per unit width, its
     order and the peak angle are reported alongside.  The full case runs a fourth mesh (profile ×8) and gates the
     finest three (its coarsest mesh is not in the asymptotic range); the coarsest triplet's order is reported too."""
-    from fem.feeds import uniform_inlet
-    from fem.nip_run import run_settings
-    from fem.scene_settings import default_speed
     st = _base(quick, seal_friction=0.0)      # frictionless seals: one element layer across the width suffices
     st = replace(st, flow=replace(st.flow, dt=st.period / TIME_CONVERGED_STEPS))
     na = 241 if quick else 481
@@ -487,9 +473,6 @@ def case_die_compaction_density_curve(quick: bool = False, qdeg: int = 4) -> dic
     import ufl
     from mpi4py import MPI
     from petsc4py import PETSc
-
-    from fem.dpc import dpc_parameters, load_table, stress_ufl
-    from fem.material.die import die_compaction_curve
 
     comm = MPI.COMM_WORLD
     H0, a = 0.01, 0.002
@@ -584,8 +567,6 @@ def _signal_run(quick: bool, scheme: str, steps: int, extrapolate: bool = False)
     import time
     key = ("signal", quick, scheme, steps, extrapolate)
     if key not in _CACHE:
-        from fem.nip_run import run_settings
-        from fem.scene_settings import default_speed
         st = _base(True, time_scheme=scheme, velocity_extrapolation=extrapolate)
         if not quick:
             st = replace(st, mesh=replace(st.mesh, n_z=2 * st.mesh.n_z, n_y=2 * st.mesh.n_y))
@@ -635,7 +616,6 @@ def case_inlet_signal_survival(quick: bool = False) -> dict:
     ((A/A_ref)^(T_S/t_transit), t_transit = ∫dz/u_z on the centre line), and the damping |amplification|^N a scheme
     applies to a pure oscillation over one period of N steps (time_scheme.oscillation_amplification).  The SUPG τ
     contains 2/Δt, so the reference is the same scheme at a finer step, not a step-independent limit."""
-    from fem.flow.time_scheme import oscillation_amplification
     scheme, steps, extrapolate = signal_scheme(quick)
     n_ref = SIGNAL_REFERENCE_REFINEMENT[0 if quick else 1] * steps
     runs = {"chosen": _signal_run(quick, scheme, steps, extrapolate),

@@ -13,6 +13,10 @@ from pathlib import Path
 import h5py  # noqa: F401  -- before dolfinx (see fem/stage.py)
 import numpy as np
 
+from fem.feeds import uniform_inlet
+from fem.nip_run import run_settings
+from fem.scene_settings import default_speed, settings_from_scene
+from pipeline.scene import load_scene
 from pipeline.verification import Case, Catalogue
 
 __all__ = ["run_cases", "CATALOGUE"]
@@ -40,17 +44,12 @@ _case = CATALOGUE.record   # one verification case (pipeline.verification.Catalo
 
 
 def _settings(quick: bool):
-    from fem.scene_settings import settings_from_scene
-    from pipeline.scene import load_scene
     scene = load_scene(ROOT / "scenes" / ("b050h_quick.yaml" if quick else "b050h_standard.yaml"))
     st = settings_from_scene(scene)
     return replace(st, t_end=3 * st.period, t_max=(MAX_PERIODS + 3) * st.period, fields_every=0)
 
 
 def _runs(quick: bool):
-    from fem.feeds import uniform_inlet
-    from fem.nip_run import run_settings
-    from fem.scene_settings import default_speed
     st = _settings(quick)
     f = uniform_inlet(default_speed(st))
     m = run_settings(st, f, progress="off")

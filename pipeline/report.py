@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from .atomic import write_text
+from .figures import write_index
 from .provenance import git_commit, package_version, utc_now
 from .run_caveats import caveats  # re-exported: moved out (report <-> figures cycle)
 
@@ -253,7 +254,6 @@ def write_report(scene, root: Path, limitations: list[str] | None = None) -> Pat
     """Write report.md and report.html in ``root`` from the stages' metrics.json and figures/index.json."""
     root = Path(root)
     metrics = _load_metrics(root)
-    from .figures import write_index
 
     (root / "figures").mkdir(parents=True, exist_ok=True)
     index = write_index(scene, root)

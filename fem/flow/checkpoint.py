@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .march import RECORDED
+
 __all__ = ["FORMAT", "FEMCheckpointError", "write_checkpoint", "read_checkpoint", "restore", "matches"]
 
 FORMAT = "rollcomp.fem.checkpoint/1"
@@ -43,7 +45,6 @@ def write_checkpoint(path, flow, series: dict, meta: dict) -> None:
     """Write the flow state and the recorded ``series`` (the march record: the ``fem.flow.march.RECORDED`` keys,
     lists or arrays of equal length, and ``messages``) to ``path`` (collective: every rank calls it, rank 0
     writes)."""
-    from .march import RECORDED
     ux, uv = _gather(flow.u)
     rx, rv = _gather(flow.rho)
     _, upv = _gather(flow.u_nm1)

@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 
+from .solver import FlowSolverError
+
 __all__ = ["march", "RECORDED", "PERIODIC_RUN", "PERIODIC_MIN_PERIODS", "settled_run", "map_changes",
            "period_checks", "period_budget"]
 
@@ -71,7 +73,6 @@ def march(flow, probe, t_end: float, record_from: float = 0.0, callback=None, se
             rec["cpu_s"].append(cpu0 + time.process_time() - c0)    # this rank's CPU, cumulative over resumes
             for k, v in o.items():
                 if not np.all(np.isfinite(v)):
-                    from .solver import FlowSolverError
                     raise FlowSolverError(f"output {k} became non-finite at t = {flow.t:.6g} s")
         if callback is not None:
             callback(flow)

@@ -16,7 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fem.dpc import DPCTable, dpc_parameters, stress_ufl
+from meshes.nip_mesh import TAGS
 
+from .ceiling import CeilingRedistributor
 from .forms import density_forms, momentum_form, walls
 from .inlet import Inlet
 from .settings import FlowSettings
@@ -63,8 +65,6 @@ class NipFlow:
         import dolfinx.fem.petsc  # noqa: F401
         import ufl
         from petsc4py import PETSc
-
-        from meshes.nip_mesh import TAGS
 
         self.mesh, self.ft, self.geo, self.s, self.table = mesh, facet_tags, geo, settings, table
         self.tags = T = tags or TAGS
@@ -163,7 +163,6 @@ class NipFlow:
         _m.destroy()
         self._ceiling = None
         if s.ceiling_mode == "conserve":
-            from .ceiling import CeilingRedistributor
             self._ceiling = CeilingRedistributor(Q, self._m_lump)
         self.t = 0.0
         self.started = False

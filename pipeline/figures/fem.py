@@ -12,6 +12,10 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from fem.side_to_side import verdict
+from pipeline.contracts.nip import read_nip
+
+from . import caption as _caption
 from .save import save_png
 
 __all__ = ["plot_inlet_vz_phases", "plot_outlet_two_times", "plot_ribbon_maps", "plot_period_budget", "fig3_13",
@@ -123,7 +127,6 @@ def plot_ribbon_maps(out, *, x, times, density_gap, pressure_gap, x_A, x_B, band
 
 def _plot_difference(ax, times, diff, rec, band, q, sc, lab, period):
     """The A − B panel of fig. 3.15: the difference, its fitted first harmonic and the 95 % DEM-noise band."""
-    from fem.side_to_side import verdict
     line, = ax.plot(times, diff, color="k", lw=1.2, label="A − B")
     if rec and period:
         tt = np.linspace(times[0], times[-1], 200)
@@ -195,13 +198,7 @@ def plot_period_budget(out, *, budget, tolerance=0.01, caption="", periodic=None
 
 # ------------------------------------------------------------------ registry wrappers
 def _read(root):
-    from pipeline.contracts.nip import read_nip
     return read_nip(Path(root) / "fem" / "nip.h5")
-
-
-def _caption(scene):
-    from pipeline.figures import caption
-    return caption(scene)
 
 
 def _period(scene, d):
