@@ -54,6 +54,23 @@ def import_nodes(tree: ast.Module, module_level: bool = True):
     yield from walk(tree.body, False)
 
 
+def uncommented_function_imports(source: str, packages=PACKAGES) -> list[tuple[int, str]]:
+    """(line, text) of every import of a project module (``packages`` or relative) inside a function whose lines
+    carry no comment: such an import is allowed only for an optional dependency, and the comment says which."""
+    lines = source.splitlines()
+    out = []
+    for node, in_func in import_nodes(ast.parse(source), module_level=False):
+        if not in_func:
+            continue
+        names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+        if not (getattr(node, "level", 0) or any(n.split(".")[0] in packages for n in names)):
+            continue
+        text = lines[node.lineno - 1: node.end_lineno]
+        if not any("#" in t for t in text):
+            out.append((node.lineno, text[0].strip()))
+    return out
+
+
 def _targets(node, importer: str, is_pkg: bool) -> list[str]:
     """Dotted names an import statement loads (before keeping the project's modules)."""
     if isinstance(node, ast.Import):
