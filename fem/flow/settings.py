@@ -1,7 +1,7 @@
 """Parameters of the Eulerian rigid-viscoplastic nip flow (SI units; relative ones are scaled by the process rate).
 
 The process rate scale is ε̇_ref = ω_R R / δ_min (roll surface speed over the minimum gap).  A field named like a
-key of the scene's ``fem`` section is that key, with its default from the scene schema (pipeline/scene.py).
+key of the scene's ``fem`` section is that key, with its default from the scene schema (pipeline/scene/stages.py).
 """
 from __future__ import annotations
 

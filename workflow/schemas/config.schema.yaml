@@ -1,5 +1,5 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: rollcomp workflow configuration (the scene itself is validated by pipeline/scene.py)
+description: rollcomp workflow configuration (the scene itself is validated by pipeline/scene/)
 type: object
 properties:
   scene:
