@@ -4,7 +4,6 @@ state, up to t_max), checkpoint every screw period, outputs (nip.h5, field files
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -22,6 +21,7 @@ from fem.flow.outputs import NipProbe
 from fem.metrics import FeedZoneMonitor, feed_needs, inlet_plane_record, nip_metrics, plug_checks
 from fem.scene_settings import FEMSettings
 from meshes.nip_mesh import build_nip_mesh
+from pipeline.atomic import write_json
 from pipeline.contracts.nip import NipData, write_nip
 from pipeline.progress import StageProgress
 
@@ -198,9 +198,7 @@ def _write_outputs(st, probe, res, metrics, outdir, scene_text, comm):
                    x_B=probe.x_B, pressure_A=res["pressure_A"], pressure_B=res["pressure_B"],
                    density_A=res["density_A"], density_B=res["density_B"], extra=extra)
     write_nip(outdir / "nip.h5", data, scene_text=scene_text, units=units)
-    tmp = outdir / f".metrics.json.tmp-{os.getpid()}"
-    tmp.write_text(json.dumps(metrics, indent=2, default=float) + "\n")
-    os.replace(tmp, outdir / "metrics.json")
+    write_json(outdir / "metrics.json", metrics)
 
 
 def _open_writers(flow, outdir):

@@ -11,8 +11,6 @@ estimate. ``run`` calls it first and ``rollcomp check`` calls it too; its messag
 """
 from __future__ import annotations
 
-import json
-import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -24,6 +22,7 @@ from fem.noise_band import noise_band
 from fem.nip_run import run_settings
 from fem.scene_settings import FEMInputError, FEMSettings, default_speed, feed_plane, settings_from_scene
 from fem.side_to_side import side_to_side_record
+from pipeline.atomic import write_json
 
 __all__ = ["preflight", "run"]
 
@@ -97,7 +96,5 @@ def run(scene, outdir, inlet=None, **overrides) -> dict:
     if series is not None:
         m["side_to_side"] = side_to_side_record(st, series, m.get("noise_band"))
     if outdir is not None:
-        tmp = Path(outdir) / f".metrics.json.tmp-{os.getpid()}"
-        tmp.write_text(json.dumps(m, indent=2, default=float) + "\n")
-        os.replace(tmp, Path(outdir) / "metrics.json")
+        write_json(Path(outdir) / "metrics.json", m)
     return m

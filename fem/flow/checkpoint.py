@@ -13,10 +13,11 @@ is set aside with a message (:func:`matches`); one that cannot be read is an err
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
+
+from pipeline.atomic import atomic_path
 
 from .march import RECORDED
 
@@ -60,10 +61,8 @@ def write_checkpoint(path, flow, series: dict, meta: dict) -> None:
     m = dict(meta, format=FORMAT, t=float(flow.t), series_keys=keys, messages=list(series.get("messages", [])),
              h_prev=flow.h_prev, mass_history=float(flow.mass_history))
     data["meta"] = np.array(json.dumps(m, default=float))
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    with open(tmp, "wb") as fh:
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         np.savez(fh, **data)
-    os.replace(tmp, path)
 
 
 def read_checkpoint(path) -> dict:
