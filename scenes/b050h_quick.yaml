@@ -9,7 +9,7 @@ description: >
   (3) Young's modulus 1e6 Pa, not 1e10 Pa (dt 4e-5 s instead of 1e-6 s);
   (4) a geometric pre-fill, not pouring;
   (5) a DEM gap of 12 mm, not 3.6 mm (the thesis also widens the DEM gap; this screw delivers more than 6 mm passes);
-  (6) a one-period steady-state window (the data: 6 screw periods, the thesis' 5 and one more);
+  (6) a one-period steady-state window; 6 screw periods of data (the thesis gathers 5);
   (7) a coarse FEM mesh (4 mm);
   (8) an FEM gap of 6 mm, not 2 mm: at 2 mm the nip cannot pass this feed below full density
       (the mass balance gives a ribbon density of ~1.8); at 6 mm it is ~0.6, a usual MCC ribbon;
