@@ -17,7 +17,7 @@ time. With one thread every figure is the calling thread's CPU time (robust to o
 the wall time. Numbers go to docs/performance.md (## Feeder scene). No timed asserts.
 
     .venv/bin/python benchmarks/dem_quick_profile.py [--scene scenes/b050h_quick.yaml] [--transient 1.0]
-        [--periods 1] [--threads 1] [--json out.json]
+        [--periods 1] [--threads 1] [--json out.json] [--plain] [--skin 0.4] [--walls mesh]
 """
 from __future__ import annotations
 
@@ -171,7 +171,7 @@ def _wrap(obj, name, prof: Profile, key):
     setattr(obj, name, wrapped)
 
 
-def _scene(scene_path, transient, periods, threads, skin):
+def _scene(scene_path, transient, periods, threads, skin, walls=None):
     """The scene with a transient of exactly ``transient`` s and ``periods`` gathering periods."""
     data = yaml.safe_load(Path(scene_path).read_text())
     d = data.setdefault("dem", {})
@@ -181,11 +181,13 @@ def _scene(scene_path, transient, periods, threads, skin):
     d["steady"]["threshold"] = 1e-9   # never steady: the transient lasts exactly ``transient`` s
     if skin is not None:
         d["skin"] = skin
+    if walls is not None:
+        data.setdefault("effects", {}).setdefault("dem", {})["walls"] = walls
     return parse_scene(data, source=str(scene_path), text=yaml.safe_dump(data))
 
 
-def run(scene_path, transient, periods, threads, wall_sample, skin=None):
-    scene = _scene(scene_path, transient, periods, threads, skin)
+def run(scene_path, transient, periods, threads, wall_sample, skin=None, walls=None):
+    scene = _scene(scene_path, transient, periods, threads, skin, walls)
     prof = Profile()
     Sim = phases.Simulation
 
@@ -240,9 +242,9 @@ def run(scene_path, transient, periods, threads, wall_sample, skin=None):
     return prof, metrics, stage_t
 
 
-def run_plain(scene_path, transient, periods, threads, skin=None) -> dict:
+def run_plain(scene_path, transient, periods, threads, skin=None, walls=None) -> dict:
     """The stage as it runs in ``make demo`` (no instrumentation): process CPU and wall time per particle-step."""
-    scene = _scene(scene_path, transient, periods, threads, skin)
+    scene = _scene(scene_path, transient, periods, threads, skin, walls)
     with tempfile.TemporaryDirectory() as tmp:
         job = phases.B050HRun(scene, tmp, progress=False, log=lambda m: None)
         c0, w0 = time.process_time(), time.perf_counter()
@@ -312,6 +314,8 @@ def main(argv=None):
     ap.add_argument("--periods", type=int, default=1, help="gathering screw periods (default 1)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--skin", type=float, default=None, help="dem.skin (r_P) instead of the scene's")
+    ap.add_argument("--walls", choices=("analytic", "mesh"), default=None,
+                    help="effects.dem.walls instead of the scene's")
     ap.add_argument("--wall-sample", type=int, default=20, help="steps between wall-contact cost samples")
     ap.add_argument("--json", default=None, help="write the breakdown as JSON here")
     ap.add_argument("--plain", action="store_true", help="no breakdown: time the stage as make demo runs it "
@@ -320,11 +324,11 @@ def main(argv=None):
     global clock
     clock = time.thread_time if a.threads == 1 else time.perf_counter
     if a.plain:
-        out = run_plain(a.scene, a.transient, a.periods, a.threads, a.skin)
+        out = run_plain(a.scene, a.transient, a.periods, a.threads, a.skin, a.walls)
         if a.json:
             Path(a.json).write_text(json.dumps(out, indent=1))
         return
-    prof, metrics, stage_t = run(a.scene, a.transient, a.periods, a.threads, a.wall_sample, a.skin)
+    prof, metrics, stage_t = run(a.scene, a.transient, a.periods, a.threads, a.wall_sample, a.skin, a.walls)
     out = report(prof, metrics, stage_t, a.threads)
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=1))
