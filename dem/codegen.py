@@ -15,6 +15,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from pipeline.atomic import write_text
+
 __all__ = ["load_variant", "cache_dir"]
 
 _LOADED: dict = {}
@@ -59,9 +61,7 @@ def load_variant(prefix: str, header: str, body: str, deps=()):
         return _LOADED[name]
     path = cache_dir() / f"{name}.py"
     if not path.exists() or path.read_text() != text:
-        tmp = path.with_suffix(f".tmp{os.getpid()}")
-        tmp.write_text(text)
-        os.replace(tmp, path)
+        write_text(path, text)
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod
