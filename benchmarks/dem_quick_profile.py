@@ -236,9 +236,11 @@ def run(scene_path, transient, periods, threads, wall_sample, skin=None, walls=N
 
         ProfiledSimulation.run = sim_run
         t0 = clock()
-        metrics = job.run()
+        try:
+            metrics = job.run()
+        finally:
+            phases.Simulation, phases.top_up = Sim, top_up
         stage_t["stage"] = clock() - t0
-        phases.Simulation, phases.top_up = Sim, top_up
     return prof, metrics, stage_t
 
 
